@@ -4,8 +4,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <random>
 
 #include <BRepAdaptor_Surface.hxx>
+#include <BRepClass_FaceClassifier.hxx>
+#include <Geom2dAPI_ProjectPointOnCurve.hxx>
+#include <Geom2d_Curve.hxx>
+#include <TopoDS_Edge.hxx>
 #include <BRep_Tool.hxx>
 #include <Geom_Surface.hxx>
 #include <TopExp_Explorer.hxx>
@@ -136,5 +142,86 @@ TEST(AffineMapParsing, TwelveNumbers) {
   EXPECT_THROW(parseAffineMap("1,2,3"), std::invalid_argument);
   EXPECT_THROW(parseAffineMap("1,0,0,0,0,1,0,0,0,0,1,x"), std::invalid_argument);
 }
+
+
+
+// Trim classification (Model::classify: pcurve polygons, exact BRepClass_FaceClassifier only in a
+// thin shell around the trims) against BRepClass_FaceClassifier on every point: random points in
+// each face's bounds, and points placed adversarially at ±0.5…±100 tol2d across every pcurve.
+class TrimClassification : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(TrimClassification, AgreesWithBRepClassEverywhere) {
+  const Model m = Model::load(std::string(ZT_STEP_DIR) + "/" + GetParam());
+  const double tol3d = 1e-5;
+  std::mt19937_64 rng(7);
+  std::size_t points = 0, mismatches = 0, near = 0, onWithinTol = 0;
+  for (const FaceInfo& f : m.faces()) {
+    if (!f.error.empty()) continue;
+    const TopoDS_Face& face = occtFace(m, f.index);
+    Handle(Geom_Surface) s = BRep_Tool::Surface(face);
+    auto check = [&](double u, double v) {
+      gp_Pnt P;
+      gp_Vec du, dv;
+      s->D1(u, v, P, du, dv);
+      const double tol2d = std::min(tol3d / std::max(std::min(du.Magnitude(), dv.Magnitude()), 1e-300), 1e-3);
+      BRepClass_FaceClassifier exact(face, gp_Pnt2d(u, v), tol2d);
+      const TrimClass want = exact.State() == TopAbs_IN   ? TrimClass::Inside
+                             : exact.State() == TopAbs_ON ? TrimClass::OnBoundary
+                                                          : TrimClass::Outside;
+      const TrimClass got = m.classify(f.index, u, v, tol3d);
+      ++points;
+      // OnBoundary means "within tol2d of a pcurve" (model.hpp); BRepClass's own ON band is
+      // narrower, so an ON answer is checked against the distance to the pcurves instead.
+      if (got == TrimClass::OnBoundary && want != TrimClass::OnBoundary) {
+        double d = INFINITY;
+        for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) {
+          double a = 0, b = 0;
+          Handle(Geom2d_Curve) c = BRep_Tool::CurveOnSurface(TopoDS::Edge(ex.Current()), face, a, b);
+          if (c.IsNull()) continue;
+          d = std::min({d, c->Value(a).Distance(gp_Pnt2d(u, v)), c->Value(b).Distance(gp_Pnt2d(u, v))});
+          Geom2dAPI_ProjectPointOnCurve proj(gp_Pnt2d(u, v), c, a, b);
+          if (proj.NbPoints() > 0) d = std::min(d, proj.LowerDistance());
+        }
+        if (d <= tol2d * (1 + 1e-6)) {
+          ++onWithinTol;
+          return tol2d;
+        }
+      }
+      if (got != want) {
+        if (++mismatches <= 10)
+          ADD_FAILURE() << GetParam() << " face " << f.index << " (" << u << ", " << v << "): got "
+                        << static_cast<int>(got) << ", BRepClass " << static_cast<int>(want);
+      }
+      return tol2d;
+    };
+    std::uniform_real_distribution<double> U(f.bounds.u0, f.bounds.u1), V(f.bounds.v0, f.bounds.v1);
+    for (int k = 0; k < 300; ++k) check(U(rng), V(rng));
+    for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) {
+      const TopoDS_Edge& e = TopoDS::Edge(ex.Current());
+      double a = 0, b = 0;
+      Handle(Geom2d_Curve) c = BRep_Tool::CurveOnSurface(e, face, a, b);
+      if (c.IsNull()) continue;
+      for (int k = 0; k <= 12; ++k) {
+        gp_Pnt2d p;
+        gp_Vec2d t;
+        c->D1(a + (b - a) * (k + 0.37) / 13.4, p, t);
+        if (t.Magnitude() < 1e-12) continue;
+        const gp_Vec2d n(-t.Y() / t.Magnitude(), t.X() / t.Magnitude());
+        const double tol2d = check(p.X(), p.Y());
+        for (double sgn : {-1.0, 1.0})
+          for (double x : {0.5, 0.99, 1.01, 1.5, 3.0, 10.0, 100.0}) {
+            check(p.X() + sgn * x * tol2d * n.X(), p.Y() + sgn * x * tol2d * n.Y());
+            ++near;
+          }
+      }
+    }
+  }
+  std::cout << GetParam() << ": " << points << " points (" << near << " within 100 tol2d of a trim), "
+            << mismatches << " disagree with BRepClass_FaceClassifier (" << onWithinTol
+            << " more are on the trim by the tol2d rule where BRepClass's narrower band says in/out)\n";
+  EXPECT_EQ(mismatches, 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(RealModels, TrimClassification, ::testing::Values("screw.step", "linkrods.step"));
 
 }  // namespace

@@ -33,7 +33,10 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
   b->add_option("models", args->models, "A [B]: one model (all pairs of distinct faces) or two (A x B)")
       ->required()
       ->expected(1, 2);
-  b->add_option("-o,--output", args->output, "output file OUT.jsonl (default: stdout)");
+  b->add_option("-o,--output", args->output,
+                "output file OUT.jsonl (default: stdout); OUT.vtm / OUT.glb / OUT.gltf: the records go to "
+                "OUT.<ext>.jsonl and OUT gets the faces tessellated and the curves per face pair (OUT.vtp: "
+                "the curves only)");
   b->add_option("--tolerance", args->tolerance, "absolute 3D tolerance")->check(CLI::PositiveNumber);
   b->add_option("--threads", args->threads, "worker threads (0: all cores); the output does not depend on it")
       ->check(CLI::NonNegativeNumber);

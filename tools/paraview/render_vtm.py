@@ -19,6 +19,7 @@ See /work/shared/STACK.md section 11.
 import argparse
 import sys
 
+from vtkmodules.vtkCommonCore import vtkIdList, vtkPoints
 from vtkmodules.vtkCommonDataModel import vtkCompositeDataSet, vtkMultiBlockDataSet, vtkPolyData
 from vtkmodules.vtkFiltersCore import vtkTubeFilter
 from vtkmodules.vtkFiltersSources import vtkSphereSource
@@ -94,6 +95,39 @@ def label(renderer, text):
     renderer.AddActor2D(t)
 
 
+def curve_actors(curves, tube_radius, sphere_radius):
+    """Red tubes along the polylines of a curves polydata and red spheres at its isolated points
+    (its vertex cells, not every curve vertex)."""
+    out = []
+    if curves.GetNumberOfLines() > 0:
+        lines = vtkPolyData()
+        lines.SetPoints(curves.GetPoints())
+        lines.SetLines(curves.GetLines())
+        tube = vtkTubeFilter()
+        tube.SetInputData(lines)
+        tube.SetRadius(tube_radius)
+        tube.SetNumberOfSides(12)
+        out.append(actor(None, RED, port=tube.GetOutputPort()))
+    if curves.GetNumberOfVerts() > 0:
+        iso = vtkPoints()
+        ids = vtkIdList()
+        verts = curves.GetVerts()
+        for c in range(verts.GetNumberOfCells()):
+            verts.GetCellAtId(c, ids)
+            for k in range(ids.GetNumberOfIds()):
+                iso.InsertNextPoint(curves.GetPoint(ids.GetId(k)))
+        pts = vtkPolyData()
+        pts.SetPoints(iso)
+        sphere = vtkSphereSource()
+        sphere.SetRadius(sphere_radius)
+        glyph = vtkGlyph3D()
+        glyph.SetInputData(pts)
+        glyph.SetSourceConnection(sphere.GetOutputPort())
+        glyph.ScalingOff()
+        out.append(actor(None, RED, port=glyph.GetOutputPort()))
+    return out
+
+
 def model_renderer(parts):
     r = vtkRenderer()
     r.SetViewport(0.0, 0.0, 0.62, 1.0)
@@ -104,34 +138,8 @@ def model_renderer(parts):
         if name in parts:
             r.AddActor(actor(parts[name], colour, opacity=0.45))
     if curves is not None and curves.GetNumberOfPoints() > 0:
-        if curves.GetNumberOfLines() > 0:
-            lines = vtkPolyData()
-            lines.SetPoints(curves.GetPoints())
-            lines.SetLines(curves.GetLines())
-            tube = vtkTubeFilter()
-            tube.SetInputData(lines)
-            tube.SetRadius(0.004 * size)
-            tube.SetNumberOfSides(10)
-            r.AddActor(actor(None, RED, port=tube.GetOutputPort()))
-        if curves.GetNumberOfVerts() > 0:
-            # Only the isolated points (the vertex cells), not every curve vertex.
-            from vtkmodules.vtkCommonCore import vtkPoints, vtkIdList
-            iso = vtkPoints()
-            ids = vtkIdList()
-            verts = curves.GetVerts()
-            for c in range(verts.GetNumberOfCells()):
-                verts.GetCellAtId(c, ids)
-                for k in range(ids.GetNumberOfIds()):
-                    iso.InsertNextPoint(curves.GetPoint(ids.GetId(k)))
-            pts = vtkPolyData()
-            pts.SetPoints(iso)
-            sphere = vtkSphereSource()
-            sphere.SetRadius(0.012 * size)
-            glyph = vtkGlyph3D()
-            glyph.SetInputData(pts)
-            glyph.SetSourceConnection(sphere.GetOutputPort())
-            glyph.ScalingOff()
-            r.AddActor(actor(None, RED, port=glyph.GetOutputPort()))
+        for a in curve_actors(curves, 0.004 * size, 0.012 * size):
+            r.AddActor(a)
     r.ResetCamera()
     cam = r.GetActiveCamera()
     cam.Azimuth(30)
@@ -171,6 +179,29 @@ def plane_renderer(parts, which, viewport):
     return r
 
 
+def read_blocks(path):
+    """blocks() of the .vtm at path, or None when it is not a non-empty multiblock file."""
+    reader = vtkXMLMultiBlockDataReader()
+    reader.SetFileName(path)
+    reader.Update()
+    mb = reader.GetOutput()
+    if not isinstance(mb, vtkMultiBlockDataSet) or mb.GetNumberOfBlocks() == 0:
+        return None
+    return blocks(mb)
+
+
+def save_png(window, path):
+    """Writes what the (rendered) window shows to a PNG."""
+    grab = vtkWindowToImageFilter()
+    grab.SetInput(window)
+    grab.ReadFrontBufferOff()
+    grab.Update()
+    png = vtkPNGWriter()
+    png.SetFileName(path)
+    png.SetInputConnection(grab.GetOutputPort())
+    png.Write()
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("vtm")
@@ -179,14 +210,10 @@ def main(argv):
     args = ap.parse_args(argv)
     width, height = (int(x) for x in args.size.lower().split("x"))
 
-    reader = vtkXMLMultiBlockDataReader()
-    reader.SetFileName(args.vtm)
-    reader.Update()
-    mb = reader.GetOutput()
-    if not isinstance(mb, vtkMultiBlockDataSet) or mb.GetNumberOfBlocks() == 0:
+    parts = read_blocks(args.vtm)
+    if parts is None:
         print("render_vtm.py: cannot read '%s' as a zonotrace .vtm" % args.vtm, file=sys.stderr)
         return 2
-    parts = blocks(mb)
 
     window = vtkRenderWindow()
     window.SetOffScreenRendering(1)
@@ -196,14 +223,7 @@ def main(argv):
     window.AddRenderer(plane_renderer(parts, "b", (0.62, 0.0, 1.0, 0.5)))
     window.Render()
 
-    grab = vtkWindowToImageFilter()
-    grab.SetInput(window)
-    grab.ReadFrontBufferOff()
-    grab.Update()
-    png = vtkPNGWriter()
-    png.SetFileName(args.png)
-    png.SetInputConnection(grab.GetOutputPort())
-    png.Write()
+    save_png(window, args.png)
     print("wrote %s (%dx%d; blocks: %s)" % (args.png, width, height, ", ".join(sorted(parts))))
     return 0
 

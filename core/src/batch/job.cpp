@@ -107,8 +107,8 @@ int runJob(const JobOptions& o, std::ostream& err) {
   };
   if (!(o.tolerance > 0) || !std::isfinite(o.tolerance)) return fail("--tolerance must be a finite number > 0");
   if (o.resume && o.output.empty()) return fail("--resume needs -o OUT.jsonl");
-  // -o OUT.vtm / .vtp / .glb / .gltf: the records go to OUT.<ext>.jsonl (resumable), and at the end
-  // all curves of the job are written to OUT in that format.
+  // -o OUT.vtm / .glb / .gltf / .vtp: the records go to OUT.<ext>.jsonl (resumable), and at the end
+  // OUT gets the scene: the model faces and the curves per face pair (vtp: all curves only).
   std::string jsonlPath = o.output, scenePath;
   {
     std::string ext = std::filesystem::path(o.output).extension().string();
@@ -283,22 +283,29 @@ int runJob(const JobOptions& o, std::ostream& err) {
   if (!*out) return fail((jsonlPath.empty() ? std::string("stdout") : jsonlPath) + ": write failed");
 #ifdef ZT_HAVE_IO
   if (!scenePath.empty()) {
-    // One result holding every curve of the job (3D points; uv_a / st_b in the faces' parameters).
     file.close();
-    IntersectionResult all;
-    all.tolerance = o.tolerance;
-    if (counts.incomplete + counts.error > 0) {
-      all.status = ResultStatus::Incomplete;
-      all.statusReason = std::to_string(counts.incomplete + counts.error) + " face pairs incomplete or failed";
-    }
-    for (const auto& rj : readRecords(jsonlPath)) {
-      FacePairRecord r = recordFromJson(rj);
-      for (auto& c : r.curves) all.curves.push_back(std::move(c));
-      for (auto& p : r.isolatedPoints) all.isolatedPoints.push_back(p);
-    }
-    all.stats.seconds = s["seconds"].get<double>();
+    std::vector<FacePairRecord> records;
+    for (const auto& rj : readRecords(jsonlPath)) records.push_back(recordFromJson(rj));
     try {
-      io::writeFile(all, io::WriteOptions{}, scenePath);
+      if (io::formatFromExtension(scenePath) == io::OutputFormat::Vtp) {
+        // One polydata cannot hold faces and blocks: every curve of the job in one result
+        // (3D points; uv_a / st_b in the faces' parameters).
+        IntersectionResult all;
+        all.tolerance = o.tolerance;
+        if (counts.incomplete + counts.error > 0) {
+          all.status = ResultStatus::Incomplete;
+          all.statusReason = std::to_string(counts.incomplete + counts.error) + " face pairs incomplete or failed";
+        }
+        for (auto& r : records) {
+          for (auto& c : r.curves) all.curves.push_back(std::move(c));
+          for (auto& p : r.isolatedPoints) all.isolatedPoints.push_back(p);
+        }
+        all.stats.seconds = s["seconds"].get<double>();
+        io::writeFile(all, io::WriteOptions{}, scenePath);
+      } else {
+        // The model faces tessellated and the curves per face pair (zonotrace/io/scene.hpp).
+        writeScene(A, twoModels ? &B : nullptr, records, o.tolerance, s, scenePath);
+      }
     } catch (const std::exception& e) {
       return fail(e.what());
     }

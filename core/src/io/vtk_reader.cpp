@@ -192,13 +192,32 @@ const VtmPolyBlock* VtmContents::find(const std::string& name) const {
   return nullptr;
 }
 
-VtmContents readVtmFile(const std::string& path) {
+namespace {
+
+/// The multiblock of a .vtm (the reader owns it; keep the reader alive while using it).
+vtkMultiBlockDataSet* readMultiBlock(vtkXMLMultiBlockDataReader* reader, const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw ReadError("'" + path + "': no such file");
-  vtkNew<vtkXMLMultiBlockDataReader> reader;
   reader->SetFileName(path.c_str());
   reader->Update();
   auto* mb = vtkMultiBlockDataSet::SafeDownCast(reader->GetOutput());
   if (reader->GetErrorCode() != 0 || !mb) throw ReadError("'" + path + "': vtkXMLMultiBlockDataReader failed");
+  return mb;
+}
+
+}  // namespace
+
+std::vector<VtmPolyBlock> readVtmBlocks(const std::string& path) {
+  vtkNew<vtkXMLMultiBlockDataReader> reader;
+  vtkMultiBlockDataSet* mb = readMultiBlock(reader, path);
+  VtmContents out;
+  vtkPolyData* curves = nullptr;
+  walk(mb, "", out, curves);
+  return std::move(out.blocks);
+}
+
+VtmContents readVtmFile(const std::string& path) {
+  vtkNew<vtkXMLMultiBlockDataReader> reader;
+  vtkMultiBlockDataSet* mb = readMultiBlock(reader, path);
   VtmContents out;
   vtkPolyData* curves = nullptr;
   walk(mb, "", out, curves);

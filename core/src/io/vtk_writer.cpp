@@ -23,11 +23,12 @@
 #include <cstring>
 #include <ostream>
 
+#include "vtk_support.hpp"
 #include "zonotrace/io/format_writers.hpp"
 #include "zonotrace/io/tessellate.hpp"
 
 namespace zonotrace::io {
-namespace {
+namespace detail {
 
 // vtkErrorCode::GetStringFromErrorCode lives in CommonMisc, which zonotrace::io does not link.
 std::string vtkErrorText(unsigned long code) {
@@ -42,14 +43,6 @@ std::string vtkErrorText(unsigned long code) {
 }
 
 enum Kind : char { kCurve = 0, kIsolatedPoint = 1, kOverlapBoundary = 2, kOutline = 3, kUnresolvedBox = 4 };
-
-template <class Array>
-vtkSmartPointer<Array> named(const char* name, int components = 1) {
-  auto a = vtkSmartPointer<Array>::New();
-  a->SetName(name);
-  a->SetNumberOfComponents(components);
-  return a;
-}
 
 void addString(vtkFieldData* fd, const char* name, const std::string& value) {
   auto a = named<vtkStringArray>(name);
@@ -235,8 +228,7 @@ vtkSmartPointer<vtkPolyData> parameterPlanePolyData(const IntersectionResult& r,
   return pd;
 }
 
-vtkSmartPointer<vtkPolyData> surfacePolyData(const BezierPatch& patch, const WriteOptions& options, const char* paramName) {
-  const SurfaceMesh mesh = tessellate(patch, options.tolerance, options.maxSegments);
+vtkSmartPointer<vtkPolyData> meshPolyData(const SurfaceMesh& mesh, const char* paramName) {
   auto pd = vtkSmartPointer<vtkPolyData>::New();
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -256,6 +248,12 @@ vtkSmartPointer<vtkPolyData> surfacePolyData(const BezierPatch& patch, const Wri
   pd->SetPolys(polys);
   pd->GetPointData()->SetNormals(normals);
   pd->GetPointData()->AddArray(params);
+  return pd;
+}
+
+vtkSmartPointer<vtkPolyData> surfacePolyData(const BezierPatch& patch, const WriteOptions& options, const char* paramName) {
+  const SurfaceMesh mesh = tessellate(patch, options.tolerance, options.maxSegments);
+  auto pd = meshPolyData(mesh, paramName);
   vtkNew<vtkIntArray> segs;
   segs->SetName("segments");
   segs->InsertNextValue(mesh.segmentsU);
@@ -292,7 +290,17 @@ void setBlock(vtkMultiBlockDataSet* mb, unsigned index, vtkDataObject* data, con
   mb->GetMetaData(index)->Set(vtkCompositeDataSet::NAME(), name);
 }
 
-}  // namespace
+void writeMultiBlock(vtkMultiBlockDataSet* mb, const std::string& path) {
+  vtkNew<vtkXMLMultiBlockDataWriter> writer;
+  writer->SetInputData(mb);
+  writer->SetFileName(path.c_str());
+  if (writer->Write() != 1 || writer->GetErrorCode() != 0)
+    throw WriteError(std::string("VTK could not write the vtm: ") + vtkErrorText(writer->GetErrorCode()));
+}
+
+}  // namespace detail
+
+using namespace detail;
 
 void writeVtp(const IntersectionResult& r, const WriteOptions&, std::ostream& out) {
   auto pd = curvesPolyData(r);
@@ -321,12 +329,7 @@ void writeVtmDirect(const IntersectionResult& r, const WriteOptions& options, co
     setBlock(leaves, 1, leavesPolyData(options.searchLeaves, 1), "b");
     setBlock(mb, index++, leaves, "search_leaves");
   }
-  vtkNew<vtkXMLMultiBlockDataWriter> writer;
-  writer->SetInputData(mb);
-  writer->SetFileName(path.c_str());
-  if (writer->Write() != 1 || writer->GetErrorCode() != 0)
-    throw WriteError(std::string("VTK could not write the vtm: ") +
-                     vtkErrorText(writer->GetErrorCode()));
+  writeMultiBlock(mb, path);
 }
 
 }  // namespace zonotrace::io

@@ -13,6 +13,7 @@
 #include <ostream>
 #include <system_error>
 
+#include "file_output.hpp"
 #include "zonotrace/io/format_writers.hpp"
 
 namespace zonotrace::io {
@@ -104,8 +105,13 @@ void checkTarget(OutputFormat format, const std::string& path) {
   if (fs::is_directory(fs::path(path), ec)) fail(format, path, "it is a directory");
 }
 
-void writeVtmFile(const IntersectionResult& result, const WriteOptions& options, const std::string& path) {
+}  // namespace
+
+namespace detail {
+
+void writeVtmAtomically(const std::string& path, const std::function<void(const std::string&)>& direct) {
   constexpr OutputFormat format = OutputFormat::Vtm;
+  checkTarget(format, path);
   const fs::path target(path);
   const fs::path parent = parentOf(path);
   const std::string stem = target.stem().string();
@@ -115,7 +121,7 @@ void writeVtmFile(const IntersectionResult& result, const WriteOptions& options,
     fail(format, path, "cannot create a temporary folder in '" + parent.string() + "': " +
                            (ec ? ec.message() : std::string("already exists")));
   try {
-    writeVtmDirect(result, options, (tmpDir / target.filename()).string());
+    direct((tmpDir / target.filename()).string());
     // Move the pieces folder: into an existing folder piece by piece (replacing old pieces of the
     // same name), else as a whole; then the .vtm itself, last, so it never references missing pieces.
     const fs::path newPieces = tmpDir / stem;
@@ -146,15 +152,8 @@ void writeVtmFile(const IntersectionResult& result, const WriteOptions& options,
   fs::remove_all(tmpDir, ec);
 }
 
-}  // namespace
-
-void writeFile(const IntersectionResult& result, OutputFormat format, const WriteOptions& options,
-               const std::string& path) {
+void writeStreamAtomically(OutputFormat format, const std::string& path, const std::function<void(std::ostream&)>& body) {
   checkTarget(format, path);
-  if (format == OutputFormat::Vtm) {
-    writeVtmFile(result, options, path);
-    return;
-  }
   // An existing non-regular target (/dev/stdout, a fifo) is written in place: renaming a
   // temporary over it would replace the device. Everything else goes through a temporary.
   std::error_code stc;
@@ -166,7 +165,7 @@ void writeFile(const IntersectionResult& result, OutputFormat format, const Writ
       fail(format, path, err ? std::strerror(err) : "cannot open the file");
     }
     try {
-      write(result, format, options, direct);
+      body(direct);
       direct.close();
       if (!direct) fail(format, path, "error while closing the file (disk full?)");
     } catch (const WriteError& e) {
@@ -186,7 +185,7 @@ void writeFile(const IntersectionResult& result, OutputFormat format, const Writ
   }
   std::error_code ec;
   try {
-    write(result, format, options, file);
+    body(file);
     file.close();
     if (!file) fail(format, path, "error while closing the file (disk full?)");
   } catch (const WriteError& e) {
@@ -206,6 +205,16 @@ void writeFile(const IntersectionResult& result, OutputFormat format, const Writ
     fs::remove(tmp, ignored);
     fail(format, path, ec.message());
   }
+}
+
+}  // namespace detail
+
+void writeFile(const IntersectionResult& result, OutputFormat format, const WriteOptions& options,
+               const std::string& path) {
+  if (format == OutputFormat::Vtm)
+    detail::writeVtmAtomically(path, [&](const std::string& p) { writeVtmDirect(result, options, p); });
+  else
+    detail::writeStreamAtomically(format, path, [&](std::ostream& o) { write(result, format, options, o); });
 }
 
 void writeFile(const IntersectionResult& result, const WriteOptions& options, const std::string& path) {

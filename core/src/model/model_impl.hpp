@@ -8,6 +8,7 @@
 #include <TopoDS_Face.hxx>
 #include <TopoDS_Shape.hxx>
 
+#include "trim_polygon.hpp"
 #include "zonotrace/model/model.hpp"
 
 namespace zonotrace::model {
@@ -18,6 +19,7 @@ struct Model::Impl {
   std::vector<Handle(Geom_Surface)> surfaces;  ///< STEP: the face's surface (location applied)
   std::set<std::pair<int, int>> edgeAdjacent, vertexAdjacent;  ///< (min, max) face pairs
   std::vector<double> faceTolerance;          ///< STEP: largest edge tolerance of the face (trim classification)
+  std::vector<TrimPolygon> trims;              ///< STEP: fast trim classification (exact classifier where it is undecided)
   std::vector<BezierPatch> original;           ///< patches before transform (for projections)
   AffineMap transform{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
   bool transformed = false;

@@ -212,6 +212,14 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
     faces.push_back(std::move(info));
   }
   for (const auto& p : patches) I.original.push_back(p.patch);
+  // Trim polygons: deflection 1e-9 of the face's parameter extent, far below the (u,v) image of
+  // any useful 3D tolerance, so only points in a thin shell around the trims need the exact classifier.
+  I.trims.resize(I.faces.size());
+  for (std::size_t fi = 0; fi < I.faces.size(); ++fi) {
+    const ParamBox& b = faces[fi].bounds;
+    const double extent = std::max(b.u1 - b.u0, b.v1 - b.v0);
+    if (faces[fi].error.empty() && extent > 0) I.trims[fi] = TrimPolygon::build(I.faces[fi], 1e-9 * extent);
+  }
   // Face boxes of non-affine patches: the face parameters of their corners (exact projections).
   for (std::size_t p = 0; p < patches.size(); ++p) {
     if (patches[p].affineMap) continue;
@@ -262,6 +270,12 @@ TrimClass classifyStepFace(const Model::Impl& I, int face, double u, double v, d
   I.surfaces[f]->D1(u, v, P, du, dv);
   const double speed = std::max(std::min(du.Magnitude(), dv.Magnitude()), 1e-300);
   const double tol2d = std::min(tol3d / speed, 1e-3);
+  switch (I.trims[f].classify(u, v, tol2d)) {
+    case TrimPolygon::Answer::Inside: return TrimClass::Inside;
+    case TrimPolygon::Answer::Outside: return TrimClass::Outside;
+    case TrimPolygon::Answer::OnBoundary: return TrimClass::OnBoundary;
+    case TrimPolygon::Answer::Undecided: break;
+  }
   BRepClass_FaceClassifier cls(I.faces[f], gp_Pnt2d(u, v), tol2d);
   switch (cls.State()) {
     case TopAbs_IN: return TrimClass::Inside;

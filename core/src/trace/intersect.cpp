@@ -267,17 +267,24 @@ class Tracer {
     so.tolerance = opt.tolerance;
     so.workBudget = opt.workBudget;
     so.cancel = opt.cancel;
-    const SearchResult sr = findCandidatePairs(A, B, so, pair);
+    SearchResult sr = findCandidatePairs(A, B, so, pair);
     addStats(sr);
+    if (so.stopAtRegular && sr.leaves.size() == 1 && sr.leaves[0].kind == LeafKind::Regular &&
+        sr.leaves[0].pair.a == pair.a && sr.leaves[0].pair.b == pair.b) {
+      // The whole pair is Regular after all (its first search reached the leaf size through other
+      // split paths, whose accumulated subdivision-error margins widened the normal cones): that is
+      // progress — now split it like any other Regular pair.
+      kinds[i] = LeafKind::Regular;
+      so.stopAtRegular = false;
+      sr = findCandidatePairs(A, B, so, pair);
+      addStats(sr);
+    }
     if (!sr.complete) incomplete("refinement search stopped (work budget or cancellation)");
     for (const Leaf& l : sr.leaves) {
       Leaf child = l;
       // A child equal to its parent would loop forever. (A Regular child as wide as its parent but
       // split in another parameter is fine: its own refinement runs without stopAtRegular.)
-      const bool same = child.pair.a.u0 == pair.a.u0 && child.pair.a.u1 == pair.a.u1 &&
-                        child.pair.a.v0 == pair.a.v0 && child.pair.a.v1 == pair.a.v1 &&
-                        child.pair.b.u0 == pair.b.u0 && child.pair.b.u1 == pair.b.u1 &&
-                        child.pair.b.v0 == pair.b.v0 && child.pair.b.v1 == pair.b.v1;
+      const bool same = child.pair.a == pair.a && child.pair.b == pair.b;
       if ((same || (width(child.pair) >= w && child.kind != LeafKind::Regular)) && child.kind != LeafKind::Overlap &&
           child.kind != LeafKind::Unresolved) {
         res.unresolved.push_back(unresolvedOf(child.pair, "refinement made no progress"));

@@ -89,6 +89,16 @@ struct JobOptions {
 /// 1 a fatal error (bad file, bad options) after one clear line on `err`.
 int runJob(const JobOptions& options, std::ostream& err);
 
+/// The picture of a job: the faces of `a` (and of `b`, null for a one-model job) tessellated for
+/// display (chord deflection 1e-3 of the models' size; STEP faces with their trims, also faces that
+/// were not converted; subdivision faces as their patches) and the records' curves grouped by face
+/// pair, written to `path` as .vtm, .glb or .gltf (layout: zonotrace/io/scene.hpp; blocks / nodes
+/// "model_a", "model_b", "curves"). `summary` goes to the glTF asset extras. Not thread-safe
+/// (OCCT meshing stores into the models' faces). Throws std::runtime_error with the reason, also
+/// when the library was built without the writers (zonotrace::io).
+void writeScene(const model::Model& a, const model::Model* b, const std::vector<FacePairRecord>& records,
+                double tolerance, const nlohmann::json& summary, const std::string& path);
+
 /// Joins shard outputs into one file (records sorted by face pair, one summary). Exit status as runJob.
 int mergeShards(const std::vector<std::string>& inputs, const std::string& output, std::ostream& err);
 

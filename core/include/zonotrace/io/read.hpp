@@ -2,7 +2,8 @@
 // Reading back what the VTK writers wrote (VTK's own XML readers): a .vtp becomes the
 // IntersectionResult again (points, uv_a, st_b, flags, ends, isolated points, status, stats —
 // the overlap and unresolved polygons are not in a .vtp, only their counts), and a .vtm is
-// summarised block by block. Used by the writer tests and by anyone checking a file.
+// summarised block by block (readVtmFile: a result's .vtm; readVtmBlocks: any .vtm, e.g. a batch
+// scene). Used by the writer tests and by anyone checking a file.
 // Throws ReadError naming the file (or "<string>") and what is wrong.
 #include <iosfwd>
 #include <map>
@@ -43,5 +44,9 @@ struct VtmContents {
 };
 
 VtmContents readVtmFile(const std::string& path);
+
+/// Every polydata leaf of any .vtm (e.g. a batch scene, zonotrace/io/scene.hpp), depth first,
+/// named by its block path ("model_a/face 3", "curves/faces 0-2"); no block is required.
+std::vector<VtmPolyBlock> readVtmBlocks(const std::string& path);
 
 }  // namespace zonotrace::io

@@ -12,10 +12,12 @@
 //   (one per quad, one per corner of a non-quad), each with the unit square as (u,v).
 // - faceParams(patch, s, t) maps a patch parameter point to the face's (u,v); classify()
 //   decides whether a face point lies inside the face's trimming loops.
+// - tessellateFace(face, deflection) triangulates a STEP face for display (trims included).
 // - Loading errors (missing file, not STEP/OBJ/OFF, unreadable, no faces) throw ModelError
 //   with one clear sentence naming the file.
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -51,6 +53,14 @@ struct FaceInfo {
   bool trimmed = true;            ///< false: the face is its whole parameter rectangle
 };
 
+/// A display triangulation of one face, in model coordinates (after any transform).
+struct FaceMesh {
+  std::vector<Vec3> positions;
+  std::vector<Vec3> normals;   ///< unit, one per position, on the face's material-outside side (its orientation)
+  std::vector<Point2> params;  ///< the face (u,v) of each position
+  std::vector<std::array<std::uint32_t, 3>> triangles;  ///< counter-clockwise seen from the normals' side
+};
+
 /// 3×4 row-major [R|t]: x' = R x + t.
 using AffineMap = std::array<double, 12>;
 /// Parses "r00,r01,r02,t0,r10,...": exactly twelve finite comma-separated numbers; throws std::invalid_argument.
@@ -81,6 +91,14 @@ class Model {
   Vec3 evaluateFace(int face, double u, double v) const;
   /// Where face (u,v) lies w.r.t. the face's trimming loops; `tol3d` is widened to (u,v) locally.
   TrimClass classify(int face, double u, double v, double tol3d) const;
+  /// Display triangulation of STEP face `face` (OpenCASCADE BRepMesh_IncrementalMesh on the trimmed
+  /// face, so holes and outer loops show), chord deviation at most `deflection` (model units, > 0)
+  /// and angular deviation at most 0.25 rad. Also for faces that were not converted to patches.
+  /// Positions and normals include transform(). No triangles when OCCT cannot mesh the face.
+  /// Not thread-safe: OCCT keeps the triangulation in the face (call it from one thread).
+  /// Subdivision faces are untrimmed and exactly their Bézier patches: tessellate those instead
+  /// (io::tessellate) — for them this throws ModelError.
+  FaceMesh tessellateFace(int face, double deflection) const;
   /// 2 = the faces share an edge, 1 = share only a vertex, 0 = disjoint boundaries.
   int adjacency(int faceA, int faceB) const;
 

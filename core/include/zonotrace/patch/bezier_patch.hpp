@@ -41,6 +41,7 @@ struct ParamBox {
   double widthV() const { return v1 - v0; }
   bool contains(double u, double v) const { return u >= u0 && u <= u1 && v >= v0 && v <= v1; }
   static ParamBox unit() { return {}; }
+  bool operator==(const ParamBox&) const = default;  ///< exact (the boxes are dyadic sub-rectangles)
 };
 
 /// Value and first derivatives at one parameter point.
