@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <functional>
 
 #include <BRepAdaptor_Curve.hxx>
 #include <BRepAlgoAPI_Section.hxx>
@@ -79,63 +81,88 @@ std::vector<batch::Engine> engines() {
   return {batch::Engine::Occt, batch::Engine::Zonotrace};
 }
 
-struct OneModel : ::testing::TestWithParam<const char*> {};
-
-TEST_P(OneModel, NoCurveBetweenNonAdjacentFacesAndCurvesFollowSharedEdges) {
-  const double tol = 1e-6;
-  const std::string path = std::string(ZT_STEP_DIR) + "/" + GetParam();
+/// The one-model B-rep check at tolerance `tol`: no curve between non-adjacent faces, every
+/// (sampled) curve point of an adjacent pair within `bound(edgeTol)` of the pair's shared edges.
+void checkOneModel(const std::string& file, double tol, batch::Engine engine,
+                   const std::function<double(double)>& bound, const char* boundName) {
+  const std::string path = std::string(ZT_STEP_DIR) + "/" + file;
   const model::Model m = model::Model::load(path);
-  for (batch::Engine engine : engines()) {
-    const auto out = zt_test::scratch(std::string("one_") + GetParam() + "_" + batch::toString(engine) + ".jsonl").string();
-    const auto r = zt_test::runCli("batch " + path + " --progress none --tolerance 1e-6 --engine " +
-                                       batch::toString(engine) + " -o " + out,
-                                   "one");
-    ASSERT_NE(r.status, 1) << r.err;
-    nlohmann::json sum;
-    const auto recs = batch::readRecords(out, &sum);
-    ASSERT_EQ(recs.size(), sum["candidate_face_pairs"].get<std::size_t>());
-    double worst = 0, worstOverBound = 0;
-    std::size_t adjacentWithCurves = 0, incomplete = 0, within10tol = 0, checked = 0;
-    for (const auto& rj : recs) {
-      const batch::FacePairRecord rec = batch::recordFromJson(rj);
-      if (rec.status != "complete") ++incomplete;
-      const int adj = m.adjacency(rec.faceA, rec.faceB);
-      if (adj == 0) {
-        EXPECT_TRUE(rec.curves.empty()) << batch::toString(engine) << ": faces " << rec.faceA << "," << rec.faceB
-                                        << " are not adjacent but meet (" << rec.curves.size() << " curves)";
-        continue;
-      }
-      // Adjacent (edge or vertex): the curves run along the shared edges.
-      std::vector<EdgeGeom> edges = sharedEdges(m, rec.faceA, rec.faceB);
-      if (!rec.curves.empty()) ++adjacentWithCurves;
-      for (const auto& c : rec.curves) {
-        ASSERT_FALSE(edges.empty()) << "faces " << rec.faceA << "," << rec.faceB;
-        // The edge curve itself is only within its own tolerance of the faces (up to 3e-4 in
-        // these files; where two faces meet at a small angle the true intersection moves by
-        // edgeTol / sin(angle)), so the bound is 10 x max(tol, the edge's tolerance). The test
-        // prints how many points are within 10 tol itself.
-        double edgeTol = 0;
-        for (const auto& e : edges) edgeTol = std::max(edgeTol, e.tol);
-        const std::size_t step = std::max<std::size_t>(1, c.points.size() / 40);
-        for (std::size_t k = 0; k < c.points.size(); k += step) {
-          const double d = distToEdges(edges, c.points[k]);
-          worst = std::max(worst, d);
-          worstOverBound = std::max(worstOverBound, d / (10 * std::max(tol, edgeTol)));
-          EXPECT_LT(d, 10 * std::max(tol, edgeTol))
-              << batch::toString(engine) << ": faces " << rec.faceA << "," << rec.faceB << " point " << k;
-          if (d < 10 * tol) ++within10tol;
-          ++checked;
-        }
+  char tolText[32];
+  std::snprintf(tolText, sizeof tolText, "%.17g", tol);
+  const auto out = zt_test::scratch("one_" + file + "_" + batch::toString(engine) + "_" + tolText + ".jsonl").string();
+  const auto r = zt_test::runCli("batch " + path + " --progress none --tolerance " + tolText + " --engine " +
+                                     batch::toString(engine) + " -o " + out,
+                                 "one");
+  ASSERT_NE(r.status, 1) << r.err;
+  nlohmann::json sum;
+  const auto recs = batch::readRecords(out, &sum);
+  ASSERT_EQ(recs.size(), sum["candidate_face_pairs"].get<std::size_t>());
+  double worst = 0, worstOverBound = 0;
+  std::size_t adjacentWithCurves = 0, incomplete = 0, within10tol = 0, checked = 0;
+  for (const auto& rj : recs) {
+    const batch::FacePairRecord rec = batch::recordFromJson(rj);
+    if (rec.status != "complete") ++incomplete;
+    const int adj = m.adjacency(rec.faceA, rec.faceB);
+    if (adj == 0) {
+      EXPECT_TRUE(rec.curves.empty()) << batch::toString(engine) << ": faces " << rec.faceA << "," << rec.faceB
+                                      << " are not adjacent but meet (" << rec.curves.size() << " curves)";
+      continue;
+    }
+    // Adjacent (edge or vertex): the curves run along the shared edges.
+    std::vector<EdgeGeom> edges = sharedEdges(m, rec.faceA, rec.faceB);
+    if (!rec.curves.empty()) ++adjacentWithCurves;
+    double edgeTol = 0;
+    for (const auto& e : edges) edgeTol = std::max(edgeTol, e.tol);
+    for (const auto& c : rec.curves) {
+      ASSERT_FALSE(edges.empty()) << "faces " << rec.faceA << "," << rec.faceB;
+      const std::size_t step = std::max<std::size_t>(1, c.points.size() / 40);
+      for (std::size_t k = 0; k < c.points.size(); k += step) {
+        const double d = distToEdges(edges, c.points[k]);
+        worst = std::max(worst, d);
+        worstOverBound = std::max(worstOverBound, d / bound(edgeTol));
+        EXPECT_LT(d, bound(edgeTol)) << batch::toString(engine) << ": faces " << rec.faceA << "," << rec.faceB
+                                     << " point " << k;
+        if (d < 10 * tol) ++within10tol;
+        ++checked;
       }
     }
-    std::cout << GetParam() << " [" << batch::toString(engine) << "]: " << sum["faces_a"] << " faces, "
-              << sum["patches_a"] << " patches, candidate face pairs " << sum["candidate_face_pairs"] << " of "
-              << sum["all_face_pairs"] << ", patch pairs " << sum["candidate_patch_pairs"] << " of "
-              << sum["all_patch_pairs"] << ", curves " << sum["curves"] << " on " << adjacentWithCurves
-              << " adjacent pairs, incomplete " << incomplete << ", worst distance to the shared edge " << worst
-              << " (" << within10tol << " of " << checked << " points within 10 tol; worst/bound " << worstOverBound
-              << "), " << sum["seconds"] << " s\n";
   }
+  std::cout << file << " [" << batch::toString(engine) << ", tolerance " << tol << "]: " << sum["faces_a"]
+            << " faces, " << sum["patches_a"] << " patches, candidate face pairs " << sum["candidate_face_pairs"]
+            << " of " << sum["all_face_pairs"] << ", patch pairs " << sum["candidate_patch_pairs"] << " of "
+            << sum["all_patch_pairs"] << ", curves " << sum["curves"] << " on " << adjacentWithCurves
+            << " adjacent pairs, incomplete " << incomplete << ", worst distance to the shared edge " << worst << " ("
+            << within10tol << " of " << checked << " points within 10 tol; worst / (" << boundName << ") "
+            << worstOverBound << "), " << sum["seconds"] << " s\n";
+}
+
+double modelEdgeTolerance(const std::string& file) {
+  const model::Model m = model::Model::load(std::string(ZT_STEP_DIR) + "/" + file);
+  double t = 0;
+  for (TopExp_Explorer ex(model::occtShape(m), TopAbs_EDGE); ex.More(); ex.Next())
+    t = std::max(t, BRep_Tool::Tolerance(TopoDS::Edge(ex.Current())));
+  return t;
+}
+
+struct OneModel : ::testing::TestWithParam<const char*> {};
+
+// At 1e-6, far below the accuracy of these files' edges (BRep_Tool::Tolerance up to 3e-4): the
+// edge curve is only within its own tolerance of the faces (where two faces meet at a small angle
+// the true intersection moves by edgeTol / sin(angle)), so the bound is 10 x max(tol, edgeTol);
+// the test prints how many points are within 10 tol itself.
+TEST_P(OneModel, NoCurveBetweenNonAdjacentFacesAndCurvesFollowSharedEdges) {
+  const double tol = 1e-6;
+  for (batch::Engine engine : engines())
+    checkOneModel(GetParam(), tol, engine, [&](double edgeTol) { return 10 * std::max(tol, edgeTol); },
+                  "10 max(tol, edge tol)");
+}
+
+// At the model's own tolerance (its largest edge tolerance, the accuracy the file was written
+// with), every curve point lies within 10 x tol of OCCT's edge geometry: the bound, literally.
+TEST_P(OneModel, AtTheModelsOwnToleranceCurvesAreWithinTenTolOfTheSharedEdges) {
+  const double tol = modelEdgeTolerance(GetParam());
+  ASSERT_GT(tol, 0);
+  checkOneModel(GetParam(), tol, batch::Engine::Zonotrace, [&](double) { return 10 * tol; }, "10 tol");
 }
 
 INSTANTIATE_TEST_SUITE_P(RealModels, OneModel, ::testing::Values("screw.step", "linkrods.step"));
