@@ -50,6 +50,7 @@
 #include "zonotrace/trace/coverage.hpp"
 #include "zonotrace/trace/link.hpp"
 #include "zonotrace/trace/overlap.hpp"
+#include "zonotrace/trace/shared_boundary.hpp"
 
 namespace zonotrace {
 namespace {
@@ -117,6 +118,12 @@ class Tracer {
     if (!sr.complete) incomplete("search stopped (work budget or cancellation)");
     for (const Leaf& l : sr.leaves) enqueue(l);
     firstLevel = cov.size();
+    // Boundary stretches the patches share (neighbouring B-rep faces; tangential along a blend)
+    // are traced directly: refinement cannot separate them. Not with coincident pieces, where the
+    // shared boundary is part of an overlap region.
+    if (overlapLeaves.empty() && !sr.leaves.empty()) {
+      for (TracedCurve& c : sharedBoundaryCurves(A, B, opt.tolerance)) addCurve(std::move(c));
+    }
 
     while (!queue.empty()) {
       if (opt.cancel != nullptr && opt.cancel->isCancelled()) {

@@ -11,7 +11,12 @@
 // - Subdivision (.obj/.off): a Catmull–Clark control mesh; faces are OpenSubdiv's ptex faces
 //   (one per quad, one per corner of a non-quad), each with the unit square as (u,v).
 // - faceParams(patch, s, t) maps a patch parameter point to the face's (u,v); classify()
-//   decides whether a face point lies inside the face's trimming loops.
+//   decides whether a face point lies inside the face's trimming loops: OnBoundary when it is
+//   within tol2d = min(tol3d / min(|S_u|, |S_v|), 1e-3) of a trim's pcurve, else Inside/Outside.
+//   STEP faces answer from polygons of their pcurves (deflection 1e-9 of the face's parameter
+//   extent, per-chord margins, src/model/trim_polygon.hpp) and ask OpenCASCADE's exact
+//   BRepClass_FaceClassifier only in the thin shell where the polygon cannot decide; the test
+//   TrimClassification compares both on ~65 000 random and adversarial near-trim points.
 // - tessellateFace(face, deflection) triangulates a STEP face for display (trims included).
 // - Loading errors (missing file, not STEP/OBJ/OFF, unreadable, no faces) throw ModelError
 //   with one clear sentence naming the file.
