@@ -34,6 +34,8 @@ int main() {
 #include <BRepAdaptor_Curve.hxx>
 #include <BRepAdaptor_Surface.hxx>
 #include <BRepAlgoAPI_Section.hxx>
+#include <BRepBndLib.hxx>
+#include <Bnd_Box.hxx>
 #include <BRepBuilderAPI_Transform.hxx>
 #include <BRep_Builder.hxx>
 #include <GCPnts_AbscissaPoint.hxx>
@@ -122,6 +124,24 @@ gp_Trsf movedCopy() {
   return T * R;
 }
 
+/// The moved copy for a model other than the screw (whose copy above sits for its size): 20 degrees
+/// about (0.3,0.2,1) through the bounding-box centre, then shifted by 3 % of the box diagonal, so the
+/// copy interpenetrates the model whatever its size and placement.
+gp_Trsf movedCopy(const TopoDS_Shape& s, const std::string& name) {
+  if (name == "screw.step") return movedCopy();
+  Bnd_Box box;
+  BRepBndLib::Add(s, box);
+  double x0, y0, z0, x1, y1, z1;
+  box.Get(x0, y0, z0, x1, y1, z1);
+  const gp_Pnt c(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.5 * (z0 + z1));
+  const double diag = std::hypot(x1 - x0, y1 - y0, z1 - z0);
+  gp_Trsf R;
+  R.SetRotation(gp_Ax1(c, gp_Dir(0.3, 0.2, 1.0)), 20.0 * M_PI / 180.0);
+  gp_Trsf T;
+  T.SetTranslation(gp_Vec(gp_Dir(1.0, 0.5, 0.2)) * (0.03 * diag));
+  return T * R;
+}
+
 /// The axis of the screw's shank (its one cylindrical face).
 gp_Ax1 screwAxis(const TopoDS_Shape& s) {
   for (TopExp_Explorer ex(s, TopAbs_FACE); ex.More(); ex.Next()) {
@@ -199,7 +219,7 @@ void models(batch::Engine engine) {
     o.modelA = stepDir() + "/" + m;
     o.engine = engine;
     rows.push_back(run(std::string(m) + " (one model)", o));
-    o.transformB = toMap(movedCopy());
+    o.transformB = toMap(movedCopy(readStep(o.modelA), m));
     rows.push_back(run(std::string(m) + " x moved copy", o));
   }
   for (const auto& r : rows) {
@@ -213,8 +233,9 @@ void models(batch::Engine engine) {
   std::printf("\n| model x moved copy | length | Section length | relative difference | batch s | Section s | ratio |\n");
   std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
   for (std::size_t i = 1; i < rows.size(); i += 2) {
-    const TopoDS_Shape s = readStep(stepDir() + "/" + (i == 1 ? "screw.step" : "linkrods.step"));
-    const TopoDS_Shape moved = BRepBuilderAPI_Transform(s, movedCopy(), true).Shape();
+    const std::string name = i == 1 ? "screw.step" : "linkrods.step";
+    const TopoDS_Shape s = readStep(stepDir() + "/" + name);
+    const TopoDS_Shape moved = BRepBuilderAPI_Transform(s, movedCopy(s, name), true).Shape();
     const SectionResult sec = section(s, moved);
     std::printf("| %s | %.3f | %.3f | %s | %.2f | %.3f | %.1f |\n", rows[i].name.c_str(), rows[i].length,
                 sec.length, relDiff(rows[i].length, sec.length).c_str(), rows[i].seconds, sec.seconds,
