@@ -256,22 +256,35 @@ TEST_P(TwoModels, MatchesBRepAlgoAPISection) {
     for (int k = 1; k <= s.NbPoints(); ++k) occtPoints.push_back({s.Value(k).X(), s.Value(k).Y(), s.Value(k).Z()});
   }
   ASSERT_GT(occtLength, 0) << "the two copies do not meet: choose another placement";
-  for (batch::Engine engine : engines()) {
-    const auto out = zt_test::scratch("two_" + file + "_" + batch::toString(engine) + ".jsonl").string();
+  // Both engines at 1e-6 (the bounds: 10 tol away from the trim ends, 2e-3 near them, see below).
+  // Not at a loose tolerance: where a curve leaves a face at a grazing angle theta, its end moves by
+  // (trim band) / sin(theta) along it, and both the band (tol) and OCCT's edges (3e-4 here) are then
+  // large: at 3e-4 one screw curve end is 0.026 from the Section's (theta ~ 0.7 degrees).
+  struct Run {
+    batch::Engine engine;
+    double tol;
+  };
+  for (const Run& run : {Run{batch::Engine::Occt, tol}, Run{batch::Engine::Zonotrace, tol}}) {
+    const batch::Engine engine = run.engine;
+    char tolText[32];
+    std::snprintf(tolText, sizeof tolText, "%.17g", run.tol);
+    const auto out = zt_test::scratch("two_" + file + "_" + batch::toString(engine) + "_" + tolText + ".jsonl").string();
     const auto t1 = std::chrono::steady_clock::now();
-    const auto r = zt_test::runCli("batch " + path + " " + path + " --progress none --tolerance 1e-6 --engine " +
-                                       batch::toString(engine) + " --transform-b " + M + " -o " + out,
+    const auto r = zt_test::runCli("batch " + path + " " + path + " --progress none --tolerance " + tolText +
+                                       " --engine " + batch::toString(engine) + " --transform-b " + M + " -o " + out,
                                    "two");
     const double ourSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     ASSERT_NE(r.status, 1) << r.err;
     std::vector<IntersectionCurve> curves;
+    std::vector<std::string> pairOf;  // face pair of each curve, for the messages
     double length = 0;
     for (const auto& rj : batch::readRecords(out))
       for (auto& c : batch::recordFromJson(rj).curves) {
         length += polylineLength(c);
         curves.push_back(std::move(c));
+        pairOf.push_back(rj["face_a"].dump() + "," + rj["face_b"].dump());
       }
-    std::cout << file << " x moved copy [" << batch::toString(engine) << "]: length " << length << " vs OCCT "
+    std::cout << file << " x moved copy [" << batch::toString(engine) << ", tolerance " << run.tol << "]: length " << length << " vs OCCT "
               << occtLength << " (rel " << std::abs(length - occtLength) / occtLength << "), " << ourSeconds
               << " s vs BRepAlgoAPI_Section " << occtSeconds << " s (ratio " << ourSeconds / occtSeconds << ")\n";
     // The certified engine is held to the bound; the reference engine (GeomInt_IntSS per patch
@@ -305,22 +318,27 @@ TEST_P(TwoModels, MatchesBRepAlgoAPISection) {
       return false;
     };
     double worstOurs = 0, worstTheirs = 0, worstOursEnd = 0, worstTheirsEnd = 0;
-    for (const auto& c : curves)
-      for (std::size_t k = 0; k < c.points.size(); k += std::max<std::size_t>(1, c.points.size() / 50)) {
+    std::string worstWhere = "-";
+    for (std::size_t ci = 0; ci < curves.size(); ++ci) {
+      const auto& c = curves[ci];
+      const std::size_t step = std::max<std::size_t>(1, c.points.size() / 50);
+      for (std::size_t k = 0; k < c.points.size(); k = (k + step < c.points.size() || k + 1 == c.points.size()) ? k + step : c.points.size() - 1) {
         const double d = distToEdges(sectionEdges, c.points[k]);
-        (nearEnd(c.points[k]) ? worstOursEnd : worstOurs) = std::max(nearEnd(c.points[k]) ? worstOursEnd : worstOurs, d);
+        double& w = nearEnd(c.points[k]) || k == 0 || k + 1 == c.points.size() ? worstOursEnd : worstOurs;
+        if (d > w) {
+          w = d;
+          if (&w == &worstOursEnd) worstWhere = "faces " + pairOf[ci] + ", vertex " + std::to_string(k) + " of " + std::to_string(c.points.size());
+        }
       }
-    for (const auto& c : curves)
-      for (std::size_t k : {std::size_t{0}, c.points.size() - 1})
-        if (!c.points.empty()) worstOursEnd = std::max(worstOursEnd, distToEdges(sectionEdges, c.points[k]));
+    }
     for (const auto& p : occtPoints) {
       const double d = distToPolylines(curves, p);
       (nearEnd(p) ? worstTheirsEnd : worstTheirs) = std::max(nearEnd(p) ? worstTheirsEnd : worstTheirs, d);
     }
-    std::cout << "  worst distance ours->OCCT " << worstOurs << " (at trim ends " << worstOursEnd << "), OCCT->ours "
+    std::cout << "  worst distance ours->OCCT " << worstOurs << " (at trim ends " << worstOursEnd << ", " << worstWhere << "), OCCT->ours "
               << worstTheirs << " (at trim ends " << worstTheirsEnd << ")\n";
-    EXPECT_LT(worstOurs, 10 * tol) << batch::toString(engine);
-    EXPECT_LT(worstTheirs, 10 * tol) << batch::toString(engine);
+    EXPECT_LT(worstOurs, 10 * run.tol) << batch::toString(engine);
+    EXPECT_LT(worstTheirs, 10 * run.tol) << batch::toString(engine);
     EXPECT_LT(worstOursEnd, 2e-3) << batch::toString(engine);
     EXPECT_LT(worstTheirsEnd, 2e-3) << batch::toString(engine);
   }

@@ -260,7 +260,10 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
       }
     }
     const double jt = std::max(20 * tol, 1e-12);
-    const Clipper clipper{A, B, c.faceA, c.faceB, 10 * tol};  // points within 10 tol of a trim count as on it
+    // Points within tol of a trim count as on it. A wider band moves the end of a curve that leaves
+    // a face at a grazing angle theta by band / sin(theta): with 10 tol, screw x copy ends were up to
+    // 6.3e-4 from BRepAlgoAPI_Section's, with tol 1.3e-5.
+    const Clipper clipper{A, B, c.faceA, c.faceB, tol};
     for (const IntersectionCurve& s : stitch(std::move(pieces), jt)) clipper.clip(s, rec.curves);
     for (const IsolatedPoint& ip : isolated) {
       if (!clipper.inside(ip.uvA, ip.stB)) continue;
