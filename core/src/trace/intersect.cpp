@@ -2,6 +2,8 @@
 //
 // 1. Search the whole pair with leafSize kLeafSize, stopping at provably regular pairs.
 // 2. Overlap leaves → overlap regions (overlap.hpp); Unresolved leaves → `unresolved`.
+//    Without overlap leaves, boundary stretches the two patches share (shared_boundary.hpp) are
+//    traced first: along a smooth join they are tangential and no refinement would resolve them.
 // 3. For each leaf in order that no traced curve / singular point covers (coverage.hpp):
 //    Newton from the leaf centre (min-norm Gauss–Newton on F, clamped to [0,1]⁴).
 //    - converged (|F| ≤ tol/100) onto a new point:
