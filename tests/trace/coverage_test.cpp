@@ -30,6 +30,21 @@ double binom(int n, int k) {
   return c;
 }
 
+/// The bicubic height field z = sum a_kl u^k v^l over (u,v) = (x,y) in [0,1]^2, as a Bezier patch:
+/// control points (i/3, j/3, b_ij) with the power-to-Bernstein conversion of the header comment.
+BezierPatch bicubicFromPowerBasis(const double (&pw)[4][4]) {
+  constexpr int n = 3, m = 3;
+  std::vector<Vec3> pts;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= m; ++j) {
+      double z = 0;
+      for (int k = 0; k <= i; ++k)
+        for (int l = 0; l <= j; ++l) z += binom(i, k) / binom(n, k) * binom(j, l) / binom(m, l) * pw[k][l];
+      pts.push_back({static_cast<double>(i) / n, static_cast<double>(j) / m, z});
+    }
+  return BezierPatch(n, m, pts);
+}
+
 BezierPatch heightField(const LoopNextToLine& g) {
   constexpr int n = 3, m = 3;
   const double b = g.b();
@@ -41,15 +56,7 @@ BezierPatch heightField(const LoopNextToLine& g) {
     pw[kl.first][kl.second + 1] += g.K * c;
     pw[kl.first][kl.second] -= g.K * g.y0 * c;
   }
-  std::vector<Vec3> pts;
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= m; ++j) {
-      double z = 0;
-      for (int k = 0; k <= i; ++k)
-        for (int l = 0; l <= j; ++l) z += binom(i, k) / binom(n, k) * binom(j, l) / binom(m, l) * pw[k][l];
-      pts.push_back({static_cast<double>(i) / n, static_cast<double>(j) / m, z});
-    }
-  return BezierPatch(n, m, pts);
+  return bicubicFromPowerBasis(pw);
 }
 
 BezierPatch planeZ0() { return BezierPatch(1, 1, {{-0.5, -0.5, 0}, {-0.5, 1.5, 0}, {1.5, -0.5, 0}, {1.5, 1.5, 0}}); }
@@ -113,15 +120,7 @@ std::size_t countParallelLines(double K, double y0, double y1, double c) {
   pw[1][1] = -K * c;
   pw[0][0] = K * y0 * y1;
   pw[1][0] = K * c * y0;
-  std::vector<Vec3> pts;
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= m; ++j) {
-      double z = 0;
-      for (int k = 0; k <= i; ++k)
-        for (int l = 0; l <= j; ++l) z += binom(i, k) / binom(n, k) * binom(j, l) / binom(m, l) * pw[k][l];
-      pts.push_back({static_cast<double>(i) / n, static_cast<double>(j) / m, z});
-    }
-  const IntersectionResult res = intersect(BezierPatch(n, m, pts), planeZ0(), {1e-6});
+  const IntersectionResult res = intersect(bicubicFromPowerBasis(pw), planeZ0(), {1e-6});
   EXPECT_EQ(res.status, ResultStatus::Complete) << res.statusReason;
   for (const auto& cv : res.curves) {
     EXPECT_FALSE(cv.closed);

@@ -26,23 +26,21 @@ struct Boundary {
     return P.evaluateWithDerivatives(p[0], p[1]);
   }
   Vec3 tangent(const SurfacePoint& sp) const { return k < 2 ? sp.dv : sp.du; }
-  /// Control points of the boundary row/column (the rational curve lies in their convex hull).
-  void hull(Vec3& lo, Vec3& hi) const {
+  /// Control points of the boundary row/column, m = 0..count() (the rational curve lies in their convex hull).
+  int count() const { return k < 2 ? P.degreeV() : P.degreeU(); }
+  const Vec3& controlPoint(int m) const {
     const int p = P.degreeU(), q = P.degreeV();
-    const int n = k < 2 ? q : p;
+    return k == 0 ? P.point(0, m) : k == 1 ? P.point(p, m) : k == 2 ? P.point(m, 0) : P.point(m, q);
+  }
+  void hull(Vec3& lo, Vec3& hi) const {
     lo = {INFINITY, INFINITY, INFINITY};
     hi = {-INFINITY, -INFINITY, -INFINITY};
-    for (int m = 0; m <= n; ++m) {
-      const Vec3 c = k == 0 ? P.point(0, m) : k == 1 ? P.point(p, m) : k == 2 ? P.point(m, 0) : P.point(m, q);
-      for (std::size_t d = 0; d < 3; ++d) lo[d] = std::min(lo[d], c[d]), hi[d] = std::max(hi[d], c[d]);
-    }
+    for (int m = 0; m <= count(); ++m)
+      for (std::size_t d = 0; d < 3; ++d) lo[d] = std::min(lo[d], controlPoint(m)[d]), hi[d] = std::max(hi[d], controlPoint(m)[d]);
   }
   double polygonLength() const {
-    const int p = P.degreeU(), q = P.degreeV();
-    const int n = k < 2 ? q : p;
     double L = 0;
-    auto cp = [&](int m) { return k == 0 ? P.point(0, m) : k == 1 ? P.point(p, m) : k == 2 ? P.point(m, 0) : P.point(m, q); };
-    for (int m = 0; m < n; ++m) L += norm(cp(m + 1) - cp(m));
+    for (int m = 0; m < count(); ++m) L += norm(controlPoint(m + 1) - controlPoint(m));
     return L;
   }
 };
