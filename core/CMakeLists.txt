@@ -44,3 +44,8 @@ if(ZT_BUILD_BATCH)
     target_compile_definitions(zonotrace_batch PRIVATE ZT_HAVE_IO=1)
   endif()
 endif()
+
+# The interval patch evaluation switches the FPU to upward rounding (certify/interval_net.cpp):
+# no constant folding or FMA contraction across the switch.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/certify/interval_net.cpp
+                            PROPERTIES COMPILE_OPTIONS "-frounding-math;-ffp-contract=off")

@@ -292,14 +292,16 @@ std::pair<BezierPatch, BezierPatch> BezierPatch::splitU(double t) const { return
 std::pair<BezierPatch, BezierPatch> BezierPatch::splitV(double t) const { return split(t, false); }
 
 BezierPatch BezierPatch::subPatch(const ParamBox& box) const {
-  // Restrict u to [u0,u1]: split at u1 (keep the left part over [0,u1]), then split that at
-  // u0/u1 (keep the right part). The local split parameters are rounded, so the result is the
-  // restriction to the box up to one rounding of each end (documented: "exact to rounding").
+  // Restrict u to [u0,u1]: split at u1 (keep the left part, exactly over [0,u1]), then split
+  // that at t ≈ u0/u1 (keep the right part, over [t·u1, u1]). t is rounded *down* (t·u1 ≤ u0
+  // exactly, checked with an FMA residual), so the piece covers at least the box: sub-boxes
+  // computed this way never leave a gap between neighbours, which every enclosure relies on.
   BezierPatch cur = *this;
   auto restrict = [](BezierPatch patch, double a, double b, bool alongU) {
     if (b < 1.0) patch = alongU ? patch.splitU(b).first : patch.splitV(b).first;
     if (a > 0.0) {
-      const double t = a / b;
+      double t = a / b;
+      while (t > 0 && std::fma(t, b, -a) > 0) t = std::nextafter(t, 0.0);
       patch = alongU ? patch.splitU(t).second : patch.splitV(t).second;
     }
     return patch;

@@ -1,55 +1,40 @@
-// intersect(): certified search, then tracing; every search leaf is explained or reported.
+// intersect(): certified search, then tracing, then a certificate for every kept leaf pair.
+// The guarantee and its assumptions are stated in intersect.hpp; this file is the procedure.
 //
-// 1. Search the whole pair with leafSize kLeafSize, stopping at provably regular pairs.
-// 2. Overlap leaves → overlap regions (overlap.hpp); Unresolved leaves → `unresolved`.
-//    Without overlap leaves, boundary stretches the two patches share (shared_boundary.hpp) are
-//    traced first: along a smooth join they are tangential and no refinement would resolve them.
-// 3. For each leaf in order that no traced curve / singular point covers (coverage.hpp):
-//    Newton from the leaf centre (min-norm Gauss–Newton on F, clamped to [0,1]⁴).
-//    - converged (|F| ≤ tol/100) onto a new point:
-//        sigma ≥ kSigmaSeed → trace the transversal branch through it (link.hpp, march.hpp);
-//        else locate the tangency point and classify it (singular.hpp): isolated point,
-//        branch point (its branches are traced from neighbouring leaves), tangential curve
-//        (traced in tangential mode), coincident (becomes overlap).
-//    - the leaf still uncovered (Newton failed, or landed on a known curve outside the leaf):
-//        refine it — search that pair again with a 4× smaller leaf size and queue the children;
-//        below kMinLeaf the pair is reported unresolved and the status is incomplete.
-//
-// What "covered" means (coverage.hpp): Through = a traced chord meets the leaf box grown only by
-// 1e-9 × its width plus the chord error converted to parameters (tol / smallest sampled
-// parameter speed, capped at ½ width); Near = it meets only the box grown by ½ width.
-//   - Near leaves are refined like uncovered ones (step 3), so a component hiding within half a
-//     leaf width of a traced curve is found: the children the curve does not reach are pruned by
-//     the certified enclosures, seed the new component by Newton, or are refined again. This
-//     terminates because the enclosure excess shrinks quadratically with the box while the
-//     Through margin is fixed (tolerance-based).
-//   - Exception, singular zones: a Near leaf within kZoneWidths leaf widths of a registered
-//     singular point, or with sin(angle between normals) < kSigmaZone at its centre, and every
-//     leaf passed (within ½ width) by a tangential curve or a singular point, is accepted as
-//     covered with the loose slack — refinement there does not converge (the enclosures cannot
-//     separate the curve from near-tangent surroundings). NOT certified: a separate component
-//     within ½ leaf width of a traced curve inside a singular zone.
-//   - Grazed leaves: a first-level leaf (from step 1) that is Through but whose central part
-//     (box shrunk by ¼ width per side) no chord crosses is refined once, so a second component
-//     in the part of the leaf the traced curve does not reach shows up in a child (Near or
-//     uncovered → seeded). Children are not grazing-refined again.
-//   - Residual gap (NOT certified): a second component that lies, along its whole length, in
-//     leaves the traced curve crosses centrally (or, after one grazing refinement, in children
-//     it passes through). For Regular leaves such a component must cross the pair's boundary,
-//     but the tracer does not count boundary crossings against a certified count (that would
-//     need a certified curve/patch root count on the 8 faces of each pair); so two components
-//     closer than about ¼ of a (child) leaf width, running side by side, can be reported as
-//     one. Tests: tests/trace/coverage_test.cpp (loops 1e-3 from a curve, parallel curves).
+// 1. Search the whole pair (leaf size kLeafSize, stopping at provably Regular pairs).
+//    Overlap leaves → overlap regions; boundary stretches the two patches share are traced
+//    directly (shared_boundary.hpp: tangential along a blend, no refinement would separate them).
+// 2. Every kept leaf L is *explained* by one of two certificates, or refined:
+//    (a) spatial cover (any leaf): X = box(S_A(L.a)) ∩ box(S_B(L.b)) holds every intersection
+//        point of L; if every point of X lies within tol of one output chord or point, L is
+//        explained (certificate.hpp). This is how singular zones (touching points, branch
+//        points, collapsed edges) are closed: they are refined until X is that small.
+//    (b) crossing count (Regular leaves: normals separated, so the intersection in L is a union
+//        of arcs, each with two ends on ∂L): the crossings of ∂L are isolated with a proof
+//        (certify/boundary_roots.hpp) and matched one to one with the traced polylines'
+//        crossings of ∂L. A root no polyline reaches seeds a trace (a missed component) or, when
+//        it lies on a traced curve within tol/100, is inserted into it as a vertex.
+//    A leaf that neither certificate explains is first given a seed (Newton from its centre:
+//    transversal branch, or a tangency point classified by singular.hpp), then refined: searched
+//    again with a 4× smaller leaf size. Below kMinLeaf it is reported unresolved.
+// 3. When the queue is empty every explained leaf is checked again against the final output
+//    (later traces and inserted vertices change the crossings); a leaf that no longer passes
+//    is explained again. The result is complete only if every leaf passed in the last round.
+// One work budget covers the whole request: every search, refinement and Krawczyk evaluation.
 #include "zonotrace/trace/intersect.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <stdexcept>
 #include <string>
 
-#include "zonotrace/trace/coverage.hpp"
+#include "trace/certificate.hpp"
+#include "zonotrace/certify/boundary_roots.hpp"
+#include "zonotrace/enclose/enclosure.hpp"
 #include "zonotrace/trace/link.hpp"
 #include "zonotrace/trace/overlap.hpp"
 #include "zonotrace/trace/shared_boundary.hpp"
@@ -60,20 +45,15 @@ namespace {
 using namespace trace;
 
 constexpr double kLeafSize = 1.0 / 32;
-constexpr double kMinLeaf = 1.0 / 65536;
-constexpr double kSigmaSeed = 1e-5;  // seeds with a smaller angle go to singular handling
-// Singular zone (the loose coverage slack is accepted there, refinement would not converge):
-// within kZoneWidths leaf widths of a registered singular point, or sin(angle between the
-// normals) below kSigmaZone at the leaf centre.
-constexpr double kZoneWidths = 3.0;
-constexpr double kSigmaZone = 1e-3;
-// A first-level leaf (Regular or Singular) that is Through but whose central part no traced
-// chord crosses (depth() < kGrazeDepth, coverage.hpp) is only grazed: it is refined once so that
-// a second, parallel arc in it shows up in a child the traced curve does not pass through.
-constexpr double kGrazeDepth = 0.25;
+constexpr double kMinLeaf = 1.0 / (1ull << 40);  // parameter width below which a leaf is reported
+constexpr double kSigmaSeed = 1e-5;               // seeds with a smaller angle go to singular handling
+constexpr int kRootRounds = 3;                     // seed-and-rematch rounds per Regular leaf
+constexpr int kVerifyRounds = 4;                   // final verification passes
 
 // Parameter margin per coordinate (u,v,s,t) equivalent to the chords' 3D error (≤ tol/2, plus
-// the corrector's tol/100): 3D error / smallest parameter speed sampled on a 9×9 grid.
+// the corrector's tol/100): 3D error / smallest parameter speed sampled on a 9×9 grid. Used only
+// as the matching radius of traced crossings to certified roots (a wrong radius can only make a
+// leaf fail its certificate and be refined, never pass wrongly: the matching is one to one).
 Param4 chordMargin(const BezierPatch& a, const BezierPatch& b, double tol) {
   Param4 m{};
   const BezierPatch* P[2] = {&a, &b};
@@ -85,7 +65,6 @@ Param4 chordMargin(const BezierPatch& a, const BezierPatch& b, double tol) {
         su = std::min(su, norm(sp.du));
         sv = std::min(sv, norm(sp.dv));
       }
-    // A degenerate speed (pole) gives a huge margin; LeafCoverage caps it at half the leaf width.
     m[static_cast<std::size_t>(2 * k)] = tol / std::max(su, 1e-300);
     m[static_cast<std::size_t>(2 * k + 1)] = tol / std::max(sv, 1e-300);
   }
@@ -95,71 +74,98 @@ Param4 chordMargin(const BezierPatch& a, const BezierPatch& b, double tol) {
 Param4 centre(const BoxPair& p) {
   return {0.5 * (p.a.u0 + p.a.u1), 0.5 * (p.a.v0 + p.a.v1), 0.5 * (p.b.u0 + p.b.u1), 0.5 * (p.b.v0 + p.b.v1)};
 }
-double width(const BoxPair& p) {
-  return std::max({p.a.widthU(), p.a.widthV(), p.b.widthU(), p.b.widthV()});
-}
+Param4 lowCorner(const BoxPair& p) { return {p.a.u0, p.a.v0, p.b.u0, p.b.v0}; }
+Param4 highCorner(const BoxPair& p) { return {p.a.u1, p.a.v1, p.b.u1, p.b.v1}; }
+double width(const BoxPair& p) { return std::max({p.a.widthU(), p.a.widthV(), p.b.widthU(), p.b.widthV()}); }
 UnresolvedPair unresolvedOf(const BoxPair& p, std::string reason) {
   return {{p.a.u0, p.a.u1, p.a.v0, p.a.v1}, {p.b.u0, p.b.u1, p.b.v0, p.b.v1}, std::move(reason)};
 }
 
+enum class LeafState { Queued, Explained, Refined, Reported };
+
+struct LeafRecord {
+  BoxPair pair;
+  LeafKind kind = LeafKind::Singular;
+  LeafState state = LeafState::Queued;
+  bool byRoots = false;                         // explained by the crossing count (else spatially)
+  std::vector<certify::BoundaryRoot> roots;     // cached certified roots
+  bool rootsDone = false;
+  bool seeded = false;                          // the centre seed was tried
+};
+
 class Tracer {
  public:
   Tracer(const BezierPatch& a, const BezierPatch& b, const IntersectOptions& o)
-      : A(a), B(b), opt(o), ctx{a, b, o.tolerance, o.cancel, &singulars}, cov(0.5, chordMargin(a, b, o.tolerance)) {}
+      : A(a), B(b), opt(o), ctx{a, b, o.tolerance, o.cancel, &singulars}, margin(chordMargin(a, b, o.tolerance)),
+        roots(a, b) {}
 
   IntersectionResult run() {
     const auto t0 = std::chrono::steady_clock::now();
-    SearchOptions so;
-    so.leafSize = kLeafSize;
-    so.stopAtRegular = true;
-    so.tolerance = opt.tolerance;
-    so.workBudget = opt.workBudget;
-    so.cancel = opt.cancel;
-    const SearchResult sr = findCandidatePairs(A, B, so);
-    addStats(sr);
+    const SearchResult sr = search(BoxPair{}, kLeafSize, true);
     if (!sr.complete) incomplete("search stopped (work budget or cancellation)");
     for (const Leaf& l : sr.leaves) enqueue(l);
-    firstLevel = cov.size();
-    // Boundary stretches the patches share (neighbouring B-rep faces; tangential along a blend)
-    // are traced directly: refinement cannot separate them. Not with coincident pieces, where the
-    // shared boundary is part of an overlap region.
-    if (overlapLeaves.empty() && !sr.leaves.empty()) {
+    if (overlapLeaves.empty() && !sr.leaves.empty())
       for (TracedCurve& c : sharedBoundaryCurves(A, B, opt.tolerance)) addCurve(std::move(c));
-    }
 
-    while (!queue.empty()) {
-      if (opt.cancel != nullptr && opt.cancel->isCancelled()) {
-        incomplete("cancelled");
-        for (std::size_t i : queue) res.unresolved.push_back(unresolvedOf(cov.pair(i), "cancelled"));
+    for (int round = 0; round < kVerifyRounds; ++round) {
+      drainQueue();
+      if (stopped) break;
+      // Verification against the final output.
+      refreshCover();
+      bool requeued = false;
+      for (std::size_t i = 0; i < leaves.size(); ++i) {
+        LeafRecord& L = leaves[i];
+        if (L.state != LeafState::Explained) continue;
+        if (stillExplained(L)) continue;
+        L.state = LeafState::Queued;
+        queue.push_back(i);
+        requeued = true;
+      }
+      if (!requeued) {
+        verified = true;
         break;
       }
-      const std::size_t i = queue.front();
-      queue.pop_front();
-      explain(i);
     }
-
-    for (const auto& c : curves) res.curves.push_back(toResultCurve(A, B, c));
-    for (const Param4& q : isolated) {
-      const Vec3 p = 0.5 * (A.evaluate(q[0], q[1]) + B.evaluate(q[2], q[3]));
-      res.isolatedPoints.push_back({{p[0], p[1], p[2]}, {q[0], q[1]}, {q[2], q[3]}});
+    if (!verified && !stopped) {
+      for (std::size_t i : queue) report(i, "leaf not explained after the final verification rounds");
+      incomplete("undecided region");
     }
-    res.overlaps = buildOverlapRegions(A, B, overlapLeaves);
+    finish();
     res.tolerance = opt.tolerance;
     res.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
   }
 
  private:
-  void addStats(const SearchResult& sr) {
+  // ---- budget and bookkeeping ------------------------------------------------------------
+  std::uint64_t remaining() const { return spent >= opt.workBudget ? 0 : opt.workBudget - spent; }
+
+  SearchResult search(const BoxPair& root, double leafSize, bool stopAtRegular) {
+    SearchOptions so;
+    so.leafSize = leafSize;
+    so.stopAtRegular = stopAtRegular;
+    so.tolerance = opt.tolerance;
+    so.workBudget = remaining();
+    so.cancel = opt.cancel;
+    SearchResult sr = findCandidatePairs(A, B, so, root);
+    spent += sr.stats.boxPairsTested;
     res.stats.boxPairsTested += sr.stats.boxPairsTested;
     res.stats.boxPairsPruned += sr.stats.boxPairsPruned;
     res.stats.leaves += sr.stats.leaves;
+    return sr;
   }
+
   void incomplete(const std::string& why) {
     res.status = ResultStatus::Incomplete;
     if (res.statusReason.find(why) == std::string::npos)
       res.statusReason += (res.statusReason.empty() ? "" : "; ") + why;
   }
+
+  void report(std::size_t i, const std::string& why) {
+    leaves[i].state = LeafState::Reported;
+    res.unresolved.push_back(unresolvedOf(leaves[i].pair, why));
+  }
+
   void enqueue(const Leaf& l) {
     switch (l.kind) {
       case LeafKind::Overlap: overlapLeaves.push_back(l.pair); return;
@@ -167,57 +173,273 @@ class Tracer {
         res.unresolved.push_back(unresolvedOf(l.pair, "work budget exhausted"));
         incomplete("work budget exhausted");
         return;
-      default: {
-        queue.push_back(cov.add(l.pair));
-        kinds.push_back(l.kind);
-      }
+      default:
+        leaves.emplace_back();
+        leaves.back().pair = l.pair;
+        leaves.back().kind = l.kind;
+        queue.push_back(leaves.size() - 1);
     }
   }
 
+  void drainQueue() {
+    while (!queue.empty()) {
+      if ((opt.cancel != nullptr && opt.cancel->isCancelled()) || remaining() == 0) {
+        const char* why = remaining() == 0 ? "work budget exhausted" : "cancelled";
+        incomplete(why);
+        for (std::size_t i : queue) report(i, why);
+        queue.clear();
+        stopped = true;
+        return;
+      }
+      const std::size_t i = queue.front();
+      queue.pop_front();
+      explain(i);
+    }
+  }
+
+  // ---- output ------------------------------------------------------------------------------
+  std::vector<Vec3> polyline3(const TracedCurve& c) const {
+    std::vector<Vec3> out;
+    out.reserve(c.q.size());
+    for (const Param4& q0 : c.q) {
+      const Param4 q = clampToDomain(q0);
+      out.push_back(0.5 * (A.evaluate(q[0], q[1]) + B.evaluate(q[2], q[3])));
+    }
+    return out;
+  }
+
+  void refreshCover() {
+    if (!coverDirty) return;
+    std::vector<std::vector<Vec3>> lines;
+    std::vector<bool> closed;
+    for (const auto& c : curves) {
+      lines.push_back(polyline3(c));
+      closed.push_back(c.closed);
+    }
+    cover = SpatialCover{};
+    cover.setPolylines(std::move(lines), std::move(closed));
+    for (const Param4& q : isolated) cover.addPoint(pointOf(q));
+    coverDirty = false;
+  }
+
+  Vec3 pointOf(const Param4& q) const { return 0.5 * (A.evaluate(q[0], q[1]) + B.evaluate(q[2], q[3])); }
+
+  // A new branch that runs along an existing one (a seed on a collapsed edge, where the same 3D
+  // point has many parameters) is the same curve: its interior vertices lie on the old one.
+  bool duplicates(const TracedCurve& c) const {
+    if (c.q.size() < 3) return !c.q.empty() && liesOnCurves(A, B, curves, c.q[c.q.size() / 2], opt.tolerance, 1e-6);
+    for (double f : {0.25, 0.5, 0.75}) {
+      const auto k = static_cast<std::size_t>(f * static_cast<double>(c.q.size() - 1));
+      if (!liesOnCurves(A, B, curves, c.q[k], opt.tolerance, 1e-6)) return false;
+    }
+    return true;
+  }
+
   void addCurve(TracedCurve c) {
-    cov.markPolyline(c.q, c.closed, c.tangential);
+    if (c.q.empty() || duplicates(c)) return;
     if (!c.complete) {
       incomplete(c.problem);
       const Param4& q = c.q.back();
       res.unresolved.push_back({{q[0], q[0], q[1], q[1]}, {q[2], q[2], q[3], q[3]}, c.problem});
     }
     curves.push_back(std::move(c));
+    coverDirty = true;
+  }
+
+  void addIsolated(const Param4& q) {
+    for (const auto& p : isolated)
+      if (maxAbsDiff(p, q) <= 1e-9) return;
+    isolated.push_back(q);
+    coverDirty = true;
+  }
+
+  void finish() {
+    for (const auto& c : curves) res.curves.push_back(toResultCurve(A, B, c));
+    // A touching point on a traced curve is part of that curve, not an isolated point.
+    refreshCover();
+    SpatialCover linesOnly;
+    {
+      std::vector<std::vector<Vec3>> lines;
+      std::vector<bool> closed;
+      for (const auto& c : curves) {
+        lines.push_back(polyline3(c));
+        closed.push_back(c.closed);
+      }
+      linesOnly.setPolylines(std::move(lines), std::move(closed));
+    }
+    for (const Param4& q : isolated) {
+      const Vec3 p = pointOf(q);
+      if (linesOnly.distance(p) <= opt.tolerance) continue;
+      res.isolatedPoints.push_back({{p[0], p[1], p[2]}, {q[0], q[1]}, {q[2], q[3]}});
+    }
+    res.overlaps = buildOverlapRegions(A, B, overlapLeaves);
+  }
+
+  // ---- certificates ------------------------------------------------------------------------
+  AxisBox possibleBox(const BoxPair& p) const {
+    const AxisBox ba = controlPointBox(A.subPatch(p.a));
+    const AxisBox bb = controlPointBox(B.subPatch(p.b));
+    AxisBox x;
+    for (std::size_t c = 0; c < 3; ++c) {
+      x.lo[c] = std::max(ba.lo[c], bb.lo[c]);
+      x.hi[c] = std::min(ba.hi[c], bb.hi[c]);
+    }
+    return x;
+  }
+
+  bool spatiallyCovered(const BoxPair& p) {
+    const AxisBox x = possibleBox(p);
+    for (std::size_t c = 0; c < 3; ++c)
+      if (x.lo[c] > x.hi[c]) return true;  // the boxes are disjoint: nothing to explain
+    if (x.diameter() > 2 * opt.tolerance) return false;
+    refreshCover();
+    return cover.covers(x, opt.tolerance);
+  }
+
+  Param4 matchRadius(const BoxPair& p) const {
+    const double w[4] = {p.a.widthU(), p.a.widthV(), p.b.widthU(), p.b.widthV()};
+    Param4 r;
+    for (std::size_t k = 0; k < 4; ++k) r[k] = std::min(0.25 * w[k], 4 * margin[k]) + 1e-13;
+    return r;
+  }
+
+  // Roots of the leaf's boundary, computed once per leaf (the geometry does not change).
+  bool leafRoots(LeafRecord& L, std::string& why) {
+    if (L.rootsDone) return true;
+    certify::BoundaryRootOptions ro;
+    ro.workBudget = std::min<std::uint64_t>(remaining(), 40000);
+    ro.skipFaces = facesCarryingCurves(curves, lowCorner(L.pair), highCorner(L.pair));
+    const certify::BoundaryRootResult rr = roots.find(L.pair, ro);
+    spent += rr.work;
+    res.stats.boxPairsTested += rr.work;
+    if (!rr.certified) {
+      why = rr.why;
+      return false;
+    }
+    L.roots = rr.roots;
+    L.rootsDone = true;
+    return true;
+  }
+
+  bool crossingsMatch(const LeafRecord& L, std::vector<std::size_t>& unmatched) const {
+    const CrossingSet cs = tracedCrossings(curves, lowCorner(L.pair), highCorner(L.pair));
+    if (cs.interiorEnd) return false;
+    return matchCrossings(L.roots, cs.crossings, matchRadius(L.pair), unmatched);
+  }
+
+  bool stillExplained(LeafRecord& L) {
+    if (!L.byRoots) return spatiallyCovered(L.pair);
+    std::vector<std::size_t> unmatched;
+    return crossingsMatch(L, unmatched);
+  }
+
+  // A certified root that no traced crossing matches: a point of a component the tracer missed,
+  // or a point of a traced curve whose polyline passes the leaf's corner on the other side.
+  void useRoot(const certify::BoundaryRoot& r) {
+    const Param4 q = r.mid();
+    if (insertIntoCurve(q)) return;
+    if (liesOnCurves(A, B, curves, q, opt.tolerance, 1e-6)) return;
+    const PairEval e = evaluatePair(A, B, q);
+    if (e.sigma >= kSigmaSeed) addCurve(traceBranch(ctx, q, e.tangent, MarchMode::Transversal));
+    else singularSeed(q, nullptr);
+  }
+
+  // Inserts q (a certified point of the intersection) as a vertex of the traced chord it lies on:
+  // within the chord error tol/2 in 3D, and in parameters inside the chord's box grown by a
+  // quarter (so the polyline is only refined, never rerouted).
+  bool insertIntoCurve(const Param4& q) {
+    const Vec3 x = pointOf(q);
+    for (auto& c : curves) {
+      if (c.tangential) continue;
+      const std::size_t n = c.q.size();
+      const std::size_t segs = c.closed ? n : (n > 0 ? n - 1 : 0);
+      for (std::size_t k = 0; k < segs; ++k) {
+        const Param4& p0 = c.q[k];
+        const Param4& p1 = c.q[(k + 1) % n];
+        bool between = true;
+        for (std::size_t i = 0; i < 4 && between; ++i) {
+          const double m = 0.25 * std::fabs(p1[i] - p0[i]) + 1e-15;
+          between = q[i] >= std::min(p0[i], p1[i]) - m && q[i] <= std::max(p0[i], p1[i]) + m;
+        }
+        if (!between) continue;
+        const Vec3 a = pointOf(p0), b = pointOf(p1);
+        const Vec3 d = b - a;
+        const double dd = dot(d, d);
+        const double w = dd > 0 ? std::clamp(dot(x - a, d) / dd, 0.0, 1.0) : 0.0;
+        if (norm(x - (a + w * d)) > 0.5 * opt.tolerance) continue;
+        if (maxAbsDiff(q, p0) == 0 || maxAbsDiff(q, p1) == 0) return true;
+        c.q.insert(c.q.begin() + static_cast<long>(k + 1), q);
+        coverDirty = true;
+        return true;
+      }
+    }
+    return false;
+  }
+
+  void seedFromCentre(LeafRecord& L) {
+    if (L.seeded) return;
+    L.seeded = true;
+    const NewtonResult seed = refineSeed(A, B, centre(L.pair));
+    if (!(seed.residualF <= 1e-2 * opt.tolerance)) return;
+    const Param4 q = seed.q;
+    if (liesOnCurves(A, B, curves, q, 2 * opt.tolerance, 1e-2) || nearSingular(q)) return;
+    const PairEval e = evaluatePair(A, B, q);
+    if (e.sigma >= kSigmaSeed) addCurve(traceBranch(ctx, q, e.tangent, MarchMode::Transversal));
+    else singularSeed(q, &L);
   }
 
   void explain(std::size_t i) {
-    const BoxPair pair = cov.pair(i);
-    if (cov.covered(i)) {
-      if (i < firstLevel && cov.depth(i) < kGrazeDepth) refine(i);
+    LeafRecord& L = leaves[i];
+    if (spatiallyCovered(L.pair)) {
+      L.state = LeafState::Explained;
+      L.byRoots = false;
       return;
     }
-    const NewtonResult seed = refineSeed(A, B, centre(pair));
-    if (seed.residualF <= 1e-2 * opt.tolerance) {
-      const Param4 q = seed.q;
-      if (!liesOnCurves(A, B, curves, q, 2 * opt.tolerance, 1e-2) && !nearSingular(q)) {
-        const PairEval e = evaluatePair(A, B, q);
-        if (e.sigma >= kSigmaSeed) {
-          addCurve(traceBranch(ctx, q, e.tangent, MarchMode::Transversal));
-        } else {
-          singularSeed(q, i);
-        }
+    if (L.kind == LeafKind::Regular) {
+      std::string why;
+      if (!leafRoots(L, why)) {
+        refine(i, why);
+        return;
       }
-    }
-    if (cov.covered(i)) return;
-    if (cov.near(i) && singularZone(pair)) {
-      cov.setCovered(i);  // loose slack accepted (documented limit)
+      for (int round = 0; round < kRootRounds; ++round) {
+        std::vector<std::size_t> unmatched;
+        if (crossingsMatch(L, unmatched)) {
+          L.state = LeafState::Explained;
+          L.byRoots = true;
+          return;
+        }
+        if (unmatched.empty()) break;  // a traced crossing without a root: refine
+        const std::size_t before = curves.size();
+        const bool dirtyBefore = coverDirty;
+        coverDirty = false;
+        for (std::size_t r : unmatched) useRoot(L.roots[r]);
+        const bool changed = curves.size() != before || coverDirty;
+        coverDirty = coverDirty || dirtyBefore;
+        if (!changed) break;
+      }
+      if (std::getenv("ZT_DEBUG_CERT")) {
+        const CrossingSet cs = tracedCrossings(curves, lowCorner(L.pair), highCorner(L.pair));
+        std::fprintf(stderr, "mismatch roots=%zu crossings=%zu interiorEnd=%d\n", L.roots.size(), cs.crossings.size(),
+                     cs.interiorEnd);
+        for (const auto& r : L.roots)
+          std::fprintf(stderr, "  root face %d edge %d  %.17g %.17g %.17g %.17g\n", r.face, r.onEdge, r.mid()[0], r.mid()[1],
+                       r.mid()[2], r.mid()[3]);
+        for (const auto& c : cs.crossings)
+          std::fprintf(stderr, "  cross curve %zu  %.17g %.17g %.17g %.17g\n", c.curve, c.q[0], c.q[1], c.q[2], c.q[3]);
+        const Param4 rr = matchRadius(L.pair);
+        std::fprintf(stderr, "  radius %g %g %g %g\n", rr[0], rr[1], rr[2], rr[3]);
+      }
+      refine(i, "traced crossings do not match the certified boundary roots");
       return;
     }
-    refine(i);
-  }
-
-  bool singularZone(const BoxPair& p) const {
-    const double r = kZoneWidths * width(p);
-    for (const auto& s : singulars.entries()) {
-      const double d = std::max({p.a.u0 - s.q[0], s.q[0] - p.a.u1, p.a.v0 - s.q[1], s.q[1] - p.a.v1,
-                                 p.b.u0 - s.q[2], s.q[2] - p.b.u1, p.b.v0 - s.q[3], s.q[3] - p.b.v1});
-      if (d <= r) return true;
+    // Singular leaf: seed once, then the spatial cover or refinement.
+    seedFromCentre(L);
+    if (spatiallyCovered(L.pair)) {
+      L.state = LeafState::Explained;
+      L.byRoots = false;
+      return;
     }
-    return evaluatePair(A, B, centre(p)).sigma < kSigmaZone;
+    refine(i, "singular leaf not covered by the output");
   }
 
   bool nearSingular(const Param4& q) const {
@@ -226,7 +448,7 @@ class Tracer {
     return false;
   }
 
-  void singularSeed(const Param4& q, std::size_t leaf) {
+  void singularSeed(const Param4& q, LeafRecord* leaf) {
     Param4 qs;
     if (!locateSingularPoint(A, B, q, opt.tolerance, qs)) {
       // Close to, but not at, a tangency: march as transversal; marching ends at the singular point.
@@ -237,86 +459,53 @@ class Tracer {
     const TangencyInfo info = classifyTangency(A, B, qs);
     switch (info.kind) {
       case TangencyKind::Coincident:
-        overlapLeaves.push_back(cov.pair(leaf));
-        cov.setCovered(leaf);
+        if (leaf != nullptr) {
+          overlapLeaves.push_back(leaf->pair);
+          leaf->state = LeafState::Explained;
+        }
         return;
-      case TangencyKind::Curve: {
+      case TangencyKind::Curve:
         if (liesOnCurves(A, B, curves, qs, 2 * opt.tolerance, 1e-2)) return;
         addCurve(traceBranch(ctx, qs, info.curveDirection, MarchMode::Tangential));
         return;
-      }
-      case TangencyKind::Isolated: {
-        const auto& e = singulars.snap(qs, TangencyKind::Isolated);
-        bool known = false;
-        for (const auto& p : isolated) known = known || maxAbsDiff(p, e.q) <= 1e-6;
-        if (!known) isolated.push_back(e.q);
-        cov.markPoint(e.q, true);
-        return;
-      }
-      case TangencyKind::Branch: {
-        const auto& e = singulars.snap(qs, TangencyKind::Branch);
-        cov.markPoint(e.q, true);
-        return;
-      }
+      case TangencyKind::Isolated: addIsolated(singulars.snap(qs, TangencyKind::Isolated).q); return;
+      case TangencyKind::Branch: singulars.snap(qs, TangencyKind::Branch); addIsolated(qs); return;
     }
   }
 
-  void refine(std::size_t i) {
-    const BoxPair pair = cov.pair(i);
+  void refine(std::size_t i, const std::string& why) {
+    if (leaves[i].state == LeafState::Explained) return;  // became an overlap leaf
+    if (std::getenv("ZT_DEBUG_CERT")) {
+      const BoxPair& p = leaves[i].pair;
+      std::fprintf(stderr, "refine w=%g kind=%s why=%s a=[%g,%g]x[%g,%g] b=[%g,%g]x[%g,%g]\n", width(p),
+                   toString(leaves[i].kind), why.c_str(), p.a.u0, p.a.u1, p.a.v0, p.a.v1, p.b.u0, p.b.u1, p.b.v0, p.b.v1);
+    }
+    const BoxPair pair = leaves[i].pair;
+    const LeafKind kind = leaves[i].kind;
     const double w = width(pair);
     if (w <= kMinLeaf) {
-      res.unresolved.push_back(unresolvedOf(pair, "leaf not explained at the minimum refinement size"));
+      report(i, why + " (at the minimum refinement size)");
       incomplete("undecided region");
       return;
     }
-    SearchOptions so;
-    so.leafSize = w / 4;
-    // A Regular pair would come back whole (no progress): split it down to the leaf size.
-    so.stopAtRegular = kinds[i] != LeafKind::Regular;
-    so.tolerance = opt.tolerance;
-    so.workBudget = opt.workBudget;
-    so.cancel = opt.cancel;
-    SearchResult sr = findCandidatePairs(A, B, so, pair);
-    addStats(sr);
-    if (so.stopAtRegular && sr.leaves.size() == 1 && sr.leaves[0].kind == LeafKind::Regular &&
+    leaves[i].state = LeafState::Refined;
+    // A Regular pair would come back whole from a search that stops at Regular pairs.
+    SearchResult sr = search(pair, w / 4, kind != LeafKind::Regular);
+    if (kind != LeafKind::Regular && sr.leaves.size() == 1 && sr.leaves[0].kind == LeafKind::Regular &&
         sr.leaves[0].pair.a == pair.a && sr.leaves[0].pair.b == pair.b) {
-      // The whole pair is Regular after all (its first search reached the leaf size through other
-      // split paths, whose accumulated subdivision-error margins widened the normal cones): that is
-      // progress — now split it like any other Regular pair.
-      kinds[i] = LeafKind::Regular;
-      so.stopAtRegular = false;
-      sr = findCandidatePairs(A, B, so, pair);
-      addStats(sr);
+      // Proven Regular whole (its first search reached the leaf size through other split paths):
+      // split it like any other Regular pair.
+      sr = search(pair, w / 4, false);
     }
     if (!sr.complete) incomplete("refinement search stopped (work budget or cancellation)");
     for (const Leaf& l : sr.leaves) {
-      Leaf child = l;
-      // A child equal to its parent would loop forever. (A Regular child as wide as its parent but
-      // split in another parameter is fine: its own refinement runs without stopAtRegular.)
-      const bool same = child.pair.a == pair.a && child.pair.b == pair.b;
-      if ((same || (width(child.pair) >= w && child.kind != LeafKind::Regular)) && child.kind != LeafKind::Overlap &&
-          child.kind != LeafKind::Unresolved) {
-        res.unresolved.push_back(unresolvedOf(child.pair, "refinement made no progress"));
+      if (l.kind != LeafKind::Overlap && l.kind != LeafKind::Unresolved && l.pair.a == pair.a && l.pair.b == pair.b) {
+        res.unresolved.push_back(unresolvedOf(l.pair, "refinement made no progress"));
         incomplete("undecided region");
         continue;
       }
-      const std::size_t before = cov.size();
-      enqueue(child);
-      if (cov.size() > before) markChild(cov.size() - 1);
+      enqueue(l);
     }
-  }
-
-  void markChild(std::size_t j) {
-    // A fresh leaf is covered if an existing chord or singular point passes through it.
-    for (const auto& c : curves) {
-      const std::size_t n = c.q.size();
-      const std::size_t segs = c.closed ? n : n - 1;
-      for (std::size_t k = 0; k < segs; ++k)
-        if (cov.markOne(j, c.q[k], c.q[(k + 1) % n], c.tangential)) return;
-      if (n == 1 && cov.markOne(j, c.q[0], c.q[0], c.tangential)) return;
-    }
-    for (const auto& s : singulars.entries())
-      if (cov.markOne(j, s.q, s.q, true)) return;
   }
 
   const BezierPatch& A;
@@ -324,13 +513,17 @@ class Tracer {
   IntersectOptions opt;
   SingularRegistry singulars;
   MarchContext ctx;
-  LeafCoverage cov;
-  std::vector<LeafKind> kinds;  // per coverage index
-  std::size_t firstLevel = 0;   // coverage indices below this come from the first search
+  Param4 margin;
+  certify::BoundaryRootFinder roots;
+  std::uint64_t spent = 0;
+  bool stopped = false, verified = false;
+  std::vector<LeafRecord> leaves;
   std::deque<std::size_t> queue;
   std::vector<TracedCurve> curves;
   std::vector<Param4> isolated;
   std::vector<BoxPair> overlapLeaves;
+  SpatialCover cover;
+  bool coverDirty = true;
   IntersectionResult res;
 };
 

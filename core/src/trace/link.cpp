@@ -64,15 +64,21 @@ bool liesOnCurves(const BezierPatch& A, const BezierPatch& B, const std::vector<
       const Param4& p1 = c.q[(k + 1) % n];
       // quick parameter-space rejection
       bool far = false;
-      for (std::size_t i = 0; i < 4 && !far; ++i)
-        far = q[i] < std::min(p0[i], p1[i]) - paramSlack || q[i] > std::max(p0[i], p1[i]) + paramSlack;
+      for (std::size_t i = 0; i < 4 && !far; ++i) {
+        const double e = paramSlack + 0.25 * std::fabs(p1[i] - p0[i]);
+        far = q[i] < std::min(p0[i], p1[i]) - e || q[i] > std::max(p0[i], p1[i]) + e;
+      }
       if (far) continue;
       const Vec3 a = 0.5 * (A.evaluate(p0[0], p0[1]) + B.evaluate(p0[2], p0[3]));
       const Vec3 b = 0.5 * (A.evaluate(p1[0], p1[1]) + B.evaluate(p1[2], p1[3]));
       const Vec3 d = b - a;
       const double dd = dot(d, d);
       const double w = dd > 0 ? std::clamp(dot(x - a, d) / dd, 0.0, 1.0) : 0.0;
-      if (norm(x - (a + w * d)) <= tol3d && maxAbsDiff(lerp(p0, p1, w), q) <= paramSlack) return true;
+      // The true curve between two vertices is not straight in parameters: allow a quarter of
+      // the chord's parameter extent on top of paramSlack.
+      double slack = paramSlack;
+      for (std::size_t i = 0; i < 4; ++i) slack = std::max(slack, paramSlack + 0.25 * std::fabs(p1[i] - p0[i]));
+      if (norm(x - (a + w * d)) <= tol3d && maxAbsDiff(lerp(p0, p1, w), q) <= slack) return true;
     }
   }
   return false;

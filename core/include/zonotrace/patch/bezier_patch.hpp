@@ -11,8 +11,8 @@
 // - Construction validates; invalid input throws PatchError naming the field.
 // - Evaluation is de Casteljau in homogeneous coordinates (stable: convex combinations
 //   only for u,v in [0,1]); errors are a few ulps of the control-point magnitude.
-// - subPatch(box) returns the patch restricted to a parameter box, reparametrised to
-//   [0,1]², computed by de Casteljau subdivision; coefficient errors are bounded by
+// - subPatch(box) returns the patch restricted to (a superset, by at most one rounding of the
+//   lower ends, of) a parameter box, reparametrised to [0,1]², by de Casteljau subdivision; coefficient errors are bounded by
 //   subdivisionErrorBound() (absolute, in model units, per coordinate), which the
 //   enclosures add to stay sound.
 #include <array>
@@ -85,7 +85,9 @@ class BezierPatch {
   /// Splits at u = t (t in (0,1)) into the halves over [0,t] and [t,1] of u.
   std::pair<BezierPatch, BezierPatch> splitU(double t) const;
   std::pair<BezierPatch, BezierPatch> splitV(double t) const;
-  /// The patch restricted to `box`, reparametrised to [0,1]²: sub(u',v') = S(u0+u'(u1-u0), v0+v'(v1-v0)).
+  /// The patch restricted to `box`, reparametrised to [0,1]²: sub(u',v') = S(u0'+u'(u1-u0'), ...),
+  /// where the lower ends u0' ≤ u0, v0' ≤ v0 are the box's rounded down by at most an ulp of the
+  /// local split parameter: the piece always covers the whole box (neighbours leave no gap).
   BezierPatch subPatch(const ParamBox& box) const;
 
   /// Bound on the absolute error of each control-point coordinate of this patch relative

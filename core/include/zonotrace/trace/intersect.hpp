@@ -1,11 +1,42 @@
 #pragma once
-// The whole surface/surface intersection: certified search, then tracing.
+// The whole surface/surface intersection: certified search, tracing, and a certificate for every
+// kept box pair. docs/DESIGN.md "What complete means" has the proof sketch.
 //
-// Guarantees (see DESIGN.md "What correct means"):
-// - every output vertex lies within `tolerance` (absolute 3D distance) of both surfaces, and
-//   S_A(uv_a) and S_B(st_b) agree within it; chord midpoints deviate by at most it;
-// - no branch is dropped silently: a region the tracer cannot decide is listed in
-//   `unresolved` and the status is incomplete.
+// What `complete` means (status Complete):
+//  (1) every point of the true intersection {S_A(u,v) = S_B(s,t)} with (u,v), (s,t) in [0,1]²
+//      lies within `tolerance` (3D, model units) of the output: a curve polyline, an isolated
+//      point, or an overlap region;
+//  (2) every output vertex lies within `tolerance` of both surfaces (S_A(uvA) and S_B(stB) are
+//      within it of the written point), and every chord within it of the true curve;
+//  (3) components farther apart than 10·tolerance come out as separate components, each with its
+//      kind (closed loop, open curve, isolated point); closer ones may be joined.
+// Anything the engine cannot prove within the work budget is listed in `unresolved` and the
+// status is Incomplete, with the reason. There is no third state.
+//
+// How (intersect.cpp): every kept leaf pair is explained by one of two certificates —
+//  * crossing count, for Regular pairs (normal cones separated: no tangency and no closed loop
+//    inside, so every component is an arc with both ends on the pair's boundary): the crossings
+//    of the 8 boundary faces are isolated by an interval Krawczyk test (certify/boundary_roots)
+//    and matched one to one with the traced polylines' crossings; unmatched roots seed traces;
+//  * spatial cover, for any pair: the 3D box that holds every intersection point of the pair
+//    lies within `tolerance` of one output chord or point (touching points, branch points,
+//    collapsed edges: such zones are refined until they are that small);
+// a pair explained by neither is refined; below the minimum size it is reported.
+//
+// Assumptions the guarantee rests on (each is a statement about inputs or a lemma not proven by
+// the code at run time):
+//  - Tracer fidelity: a traced polyline whose crossing of a Regular pair's boundary is matched to
+//    a certified root follows, inside that pair, the component through that root (marching with
+//    a corrector onto F = 0 and chord checks, march.hpp). One-to-one matching makes a jump between
+//    components visible in every pair where the two components' crossings differ.
+//  - Faces that carry a traced curve (a curve running along a patch boundary, shared_boundary.hpp)
+//    are not searched for crossings: a component whose both ends lie on such a face inside one
+//    leaf would be missed.
+//  - Overlap regions are detected by sampling (search: a 5×5 grid within tolerance) and a leaf
+//    whose seed lands on a coincident tangency joins the overlap; their boundaries are snapped,
+//    not certified.
+//  - Patch regularity as used by the Regular test (normal cones; normal_cone.hpp, with its own
+//    rounding assumptions) and enclosure soundness (enclose/enclosure.hpp).
 #include <cstdint>
 
 #include "zonotrace/patch/bezier_patch.hpp"
@@ -18,7 +49,9 @@ inline constexpr double kDefaultTolerance = 1e-6;
 
 struct IntersectOptions {
   double tolerance = kDefaultTolerance;   ///< absolute 3D distance, > 0
-  std::uint64_t workBudget = 4'000'000;   ///< box pairs the search may test
+  /// Work units for the whole request: box pairs tested by every search and refinement plus
+  /// Krawczyk evaluations. When it runs out the result is Incomplete with the undecided pairs.
+  std::uint64_t workBudget = 4'000'000;
   const CancellationToken* cancel = nullptr;
 };
 

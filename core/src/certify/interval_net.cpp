@@ -1,0 +1,168 @@
+#include "certify/interval_net.hpp"
+
+#include <cfenv>
+
+namespace zonotrace::certify {
+namespace {
+
+double binomial(int n, int k) {
+  double c = 1;
+  for (int i = 1; i <= k; ++i) c = c * (n - k + i) / i;  // exact: every partial product is an integer < 2^53
+  return c;
+}
+
+// B_0^n(U) .. B_n^n(U) enclosed.
+void bernstein(int n, const Interval& u, Interval* out) {
+  const Interval one_minus = Interval(1.0) - u;
+  for (int i = 0; i <= n; ++i) out[i] = Interval(binomial(n, i)) * pown(u, i) * pown(one_minus, n - i);
+}
+
+}  // namespace
+
+IntervalNet::IntervalNet(const BezierPatch& patch) : p_(patch.degreeU()), q_(patch.degreeV()) {
+  const auto at = [&](int i, int j) {
+    const Vec3& P = patch.point(i, j);
+    const Interval w(patch.weight(i, j));
+    return std::array<Interval, 4>{w * Interval(P[0]), w * Interval(P[1]), w * Interval(P[2]), w};
+  };
+  for (int i = 0; i <= p_; ++i)
+    for (int j = 0; j <= q_; ++j) h_.push_back(at(i, j));
+  const auto H = [&](int i, int j) -> const std::array<Interval, 4>& { return h_[static_cast<std::size_t>(i * (q_ + 1) + j)]; };
+  for (int i = 0; i < p_; ++i)
+    for (int j = 0; j <= q_; ++j) {
+      std::array<Interval, 4> d;
+      for (int c = 0; c < 4; ++c) d[static_cast<std::size_t>(c)] = Interval(p_) * (H(i + 1, j)[c] - H(i, j)[c]);
+      du_.push_back(d);
+    }
+  for (int i = 0; i <= p_; ++i)
+    for (int j = 0; j < q_; ++j) {
+      std::array<Interval, 4> d;
+      for (int c = 0; c < 4; ++c) d[static_cast<std::size_t>(c)] = Interval(q_) * (H(i, j + 1)[c] - H(i, j)[c]);
+      dv_.push_back(d);
+    }
+}
+
+namespace {
+
+// Fast path for U, V ⊆ [0,1] (every Bernstein value is ≥ 0): bounds in upward rounding, lower
+// bounds by negation (down(x) = −up(−x)). This file is compiled with -frounding-math and
+// -ffp-contract=off (core/CMakeLists.txt) so the compiler neither folds nor fuses across the
+// rounding-mode switch.
+struct UpwardRounding {
+  int saved;
+  UpwardRounding() : saved(std::fegetround()) { std::fesetround(FE_UPWARD); }
+  ~UpwardRounding() { std::fesetround(saved); }
+  UpwardRounding(const UpwardRounding&) = delete;
+  UpwardRounding& operator=(const UpwardRounding&) = delete;
+};
+inline double mulDown(double a, double b) { return -((-a) * b); }
+inline double addDown(double a, double b) { return -((-a) - b); }
+
+struct Range {
+  double lo, hi;
+};
+
+// B_i^n(U) for U = [a,b] ⊆ [0,1]: C(n,i) a^i (1−b)^(n−i) ≤ B ≤ C(n,i) b^i (1−a)^(n−i).
+void bernsteinUnit(int n, double a, double b, Range* out) {
+  const double ca = -((-1.0) + b);  // 1 − b rounded down
+  const double cb = 1.0 - a;        // 1 − a rounded up
+  for (int i = 0; i <= n; ++i) {
+    double lo = binomial(n, i), hi = lo;
+    for (int k = 0; k < i; ++k) {
+      lo = mulDown(lo, a);
+      hi = hi * b;
+    }
+    for (int k = i; k < n; ++k) {
+      lo = mulDown(lo, ca < 0 ? 0.0 : ca);
+      hi = hi * cb;
+    }
+    out[i] = {lo < 0 ? 0.0 : lo, hi};
+  }
+}
+
+// acc += h · b with b ≥ 0.
+inline void accumulate(Range& acc, const Interval& h, const Range& b) {
+  const double lo = h.lo() >= 0 ? mulDown(h.lo(), b.lo) : mulDown(h.lo(), b.hi);
+  const double hi = h.hi() >= 0 ? h.hi() * b.hi : h.hi() * b.lo;
+  acc.lo = addDown(acc.lo, lo);
+  acc.hi = acc.hi + hi;
+}
+
+}  // namespace
+
+HomogeneousJet IntervalNet::evaluate(const Interval& u, const Interval& v) const {
+  if (u.lo() >= 0 && u.hi() <= 1 && v.lo() >= 0 && v.hi() <= 1) {
+    Range bu[kMaxDegree + 1], bv[kMaxDegree + 1], bu1[kMaxDegree + 1], bv1[kMaxDegree + 1];
+    Range h[4] = {}, hu[4] = {}, hv[4] = {};
+    {
+      UpwardRounding up;
+      bernsteinUnit(p_, u.lo(), u.hi(), bu);
+      bernsteinUnit(q_, v.lo(), v.hi(), bv);
+      bernsteinUnit(p_ - 1, u.lo(), u.hi(), bu1);
+      bernsteinUnit(q_ - 1, v.lo(), v.hi(), bv1);
+      const auto prod = [](const Range& x, const Range& y) { return Range{mulDown(x.lo, y.lo), x.hi * y.hi}; };
+      for (int i = 0; i <= p_; ++i)
+        for (int j = 0; j <= q_; ++j) {
+          const Range b = prod(bu[i], bv[j]);
+          const auto& hij = h_[static_cast<std::size_t>(i * (q_ + 1) + j)];
+          for (std::size_t c = 0; c < 4; ++c) accumulate(h[c], hij[c], b);
+        }
+      for (int i = 0; i < p_; ++i)
+        for (int j = 0; j <= q_; ++j) {
+          const Range b = prod(bu1[i], bv[j]);
+          const auto& d = du_[static_cast<std::size_t>(i * (q_ + 1) + j)];
+          for (std::size_t c = 0; c < 4; ++c) accumulate(hu[c], d[c], b);
+        }
+      for (int i = 0; i <= p_; ++i)
+        for (int j = 0; j < q_; ++j) {
+          const Range b = prod(bu[i], bv1[j]);
+          const auto& d = dv_[static_cast<std::size_t>(i * q_ + j)];
+          for (std::size_t c = 0; c < 4; ++c) accumulate(hv[c], d[c], b);
+        }
+    }
+    HomogeneousJet jet;
+    for (std::size_t c = 0; c < 4; ++c) {
+      jet.h[c] = Interval(h[c].lo, h[c].hi);
+      jet.hu[c] = Interval(hu[c].lo, hu[c].hi);
+      jet.hv[c] = Interval(hv[c].lo, hv[c].hi);
+    }
+    return jet;
+  }
+  Interval bu[kMaxDegree + 1], bv[kMaxDegree + 1], bu1[kMaxDegree + 1], bv1[kMaxDegree + 1];
+  bernstein(p_, u, bu);
+  bernstein(q_, v, bv);
+  bernstein(p_ - 1, u, bu1);
+  bernstein(q_ - 1, v, bv1);
+  HomogeneousJet jet;
+  for (int i = 0; i <= p_; ++i)
+    for (int j = 0; j <= q_; ++j) {
+      const Interval b = bu[i] * bv[j];
+      const auto& hij = h_[static_cast<std::size_t>(i * (q_ + 1) + j)];
+      for (std::size_t c = 0; c < 4; ++c) jet.h[c] += hij[c] * b;
+    }
+  for (int i = 0; i < p_; ++i)
+    for (int j = 0; j <= q_; ++j) {
+      const Interval b = bu1[i] * bv[j];
+      const auto& d = du_[static_cast<std::size_t>(i * (q_ + 1) + j)];
+      for (std::size_t c = 0; c < 4; ++c) jet.hu[c] += d[c] * b;
+    }
+  for (int i = 0; i <= p_; ++i)
+    for (int j = 0; j < q_; ++j) {
+      const Interval b = bu[i] * bv1[j];
+      const auto& d = dv_[static_cast<std::size_t>(i * q_ + j)];
+      for (std::size_t c = 0; c < 4; ++c) jet.hv[c] += d[c] * b;
+    }
+  return jet;
+}
+
+Interval IntervalNet::weight(const Interval& u, const Interval& v) const {
+  Interval bu[kMaxDegree + 1], bv[kMaxDegree + 1];
+  bernstein(p_, u, bu);
+  bernstein(q_, v, bv);
+  Interval w;
+  for (int i = 0; i <= p_; ++i)
+    for (int j = 0; j <= q_; ++j) w += h_[static_cast<std::size_t>(i * (q_ + 1) + j)][3] * (bu[i] * bv[j]);
+  return w;
+}
+
+}  // namespace zonotrace::certify

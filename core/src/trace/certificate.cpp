@@ -1,0 +1,206 @@
+#include "trace/certificate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace zonotrace::trace {
+namespace {
+
+bool insideClosed(const Param4& q, const Param4& lo, const Param4& hi) {
+  for (std::size_t k = 0; k < 4; ++k)
+    if (q[k] < lo[k] || q[k] > hi[k]) return false;
+  return true;
+}
+
+// On the boundary: some coordinate at a bound (exactly, or within 1e-12 of the box width: the
+// tracer clips ends exactly onto domain edges).
+bool onBoundary(const Param4& q, const Param4& lo, const Param4& hi) {
+  for (std::size_t k = 0; k < 4; ++k) {
+    const double e = 1e-12 * (hi[k] - lo[k]);
+    if (std::fabs(q[k] - lo[k]) <= e || std::fabs(q[k] - hi[k]) <= e) return true;
+  }
+  return false;
+}
+
+double segmentDistance(const Vec3& x, const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double dd = dot(d, d);
+  const double w = dd > 0 ? std::clamp(dot(x - a, d) / dd, 0.0, 1.0) : 0.0;
+  return norm(x - (a + w * d));
+}
+
+}  // namespace
+
+bool clipSegment(const Param4& p, const Param4& q, const Param4& lo, const Param4& hi, double& t0, double& t1) {
+  t0 = 0;
+  t1 = 1;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const double d = q[k] - p[k];
+    if (d == 0) {
+      if (p[k] < lo[k] || p[k] > hi[k]) return false;
+      continue;
+    }
+    double a = (lo[k] - p[k]) / d, b = (hi[k] - p[k]) / d;
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a);
+    t1 = std::min(t1, b);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+
+CrossingSet tracedCrossings(const std::vector<TracedCurve>& curves, const Param4& lo, const Param4& hi) {
+  CrossingSet out;
+  for (std::size_t ci = 0; ci < curves.size(); ++ci) {
+    const auto& q = curves[ci].q;
+    const std::size_t n = q.size();
+    if (n == 0) continue;
+    if (!curves[ci].closed) {
+      for (const Param4* e : {&q.front(), &q.back()}) {
+        if (!insideClosed(*e, lo, hi)) continue;
+        if (onBoundary(*e, lo, hi)) out.crossings.push_back({*e, ci, {}});
+        else out.interiorEnd = true;
+      }
+      if (n == 1) continue;
+    }
+    const std::size_t segs = curves[ci].closed ? n : n - 1;
+    for (std::size_t k = 0; k < segs; ++k) {
+      const Param4& a = q[k];
+      const Param4& b = q[(k + 1) % n];
+      double t0, t1;
+      if (!clipSegment(a, b, lo, hi, t0, t1)) continue;
+      const Param4 ext = {std::fabs(b[0] - a[0]), std::fabs(b[1] - a[1]), std::fabs(b[2] - a[2]), std::fabs(b[3] - a[3])};
+      if (t0 > 0) out.crossings.push_back({lerp(a, b, t0), ci, ext});
+      if (t1 < 1) out.crossings.push_back({lerp(a, b, t1), ci, ext});
+    }
+  }
+  return out;
+}
+
+std::array<bool, 8> facesCarryingCurves(const std::vector<TracedCurve>& curves, const Param4& lo, const Param4& hi) {
+  std::array<bool, 8> faces{};
+  for (const auto& c : curves) {
+    const std::size_t n = c.q.size();
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+      const Param4& a = c.q[k];
+      const Param4& b = c.q[k + 1];
+      if (!insideClosed(a, lo, hi) && !insideClosed(b, lo, hi)) continue;
+      for (std::size_t i = 0; i < 4; ++i) {
+        const double e = kEdgeSnap;
+        if (std::fabs(a[i] - lo[i]) <= e && std::fabs(b[i] - lo[i]) <= e) faces[2 * i] = true;
+        if (std::fabs(a[i] - hi[i]) <= e && std::fabs(b[i] - hi[i]) <= e) faces[2 * i + 1] = true;
+      }
+    }
+  }
+  return faces;
+}
+
+bool matchCrossings(const std::vector<certify::BoundaryRoot>& roots, const std::vector<Crossing>& crossings,
+                    const Param4& radius, std::vector<std::size_t>& unmatchedRoots) {
+  const std::size_t nr = roots.size(), nc = crossings.size();
+  std::vector<std::vector<std::size_t>> adj(nr);
+  for (std::size_t r = 0; r < nr; ++r)
+    for (std::size_t c = 0; c < nc; ++c) {
+      bool near = true;
+      for (std::size_t k = 0; k < 4 && near; ++k) {
+        const double x = crossings[c].q[k];
+        const double rad = radius[k] + 0.25 * crossings[c].chordExtent[k];
+        near = x >= roots[r].lo[k] - rad && x <= roots[r].hi[k] + rad;
+      }
+      if (near) adj[r].push_back(c);
+    }
+  // Maximum bipartite matching (augmenting paths; the sets are small).
+  std::vector<long> matchOfCrossing(nc, -1);
+  std::vector<char> seen;
+  const auto augment = [&](auto&& self, std::size_t r) -> bool {
+    for (std::size_t c : adj[r]) {
+      if (seen[c]) continue;
+      seen[c] = 1;
+      if (matchOfCrossing[c] < 0 || self(self, static_cast<std::size_t>(matchOfCrossing[c]))) {
+        matchOfCrossing[c] = static_cast<long>(r);
+        return true;
+      }
+    }
+    return false;
+  };
+  std::size_t matched = 0;
+  unmatchedRoots.clear();
+  for (std::size_t r = 0; r < nr; ++r) {
+    seen.assign(nc, 0);
+    if (augment(augment, r)) ++matched;
+    else unmatchedRoots.push_back(r);
+  }
+  return matched == nr && matched == nc;
+}
+
+void SpatialCover::setPolylines(std::vector<std::vector<Vec3>> polylines, std::vector<bool> closed) {
+  lines_ = std::move(polylines);
+  closed_ = std::move(closed);
+  lineBoxes_.clear();
+  for (const auto& l : lines_) {
+    AxisBox b{{1e300, 1e300, 1e300}, {-1e300, -1e300, -1e300}};
+    for (const Vec3& p : l)
+      for (std::size_t c = 0; c < 3; ++c) {
+        b.lo[c] = std::min(b.lo[c], p[c]);
+        b.hi[c] = std::max(b.hi[c], p[c]);
+      }
+    lineBoxes_.push_back(b);
+  }
+}
+
+bool SpatialCover::covers(const AxisBox& box, double tol) const {
+  Vec3 corner[8];
+  double scale = 0;
+  for (int i = 0; i < 8; ++i) {
+    for (std::size_t c = 0; c < 3; ++c) {
+      corner[i][c] = ((i >> c) & 1) ? box.hi[c] : box.lo[c];
+      scale = std::max(scale, std::fabs(corner[i][c]));
+    }
+  }
+  // The computed distances are within a few ulps of the coordinates of the exact ones.
+  const double limit = tol - 64 * std::numeric_limits<double>::epsilon() * (scale + tol);
+  if (!(limit > 0)) return false;
+  const auto allWithin = [&](auto&& dist) {
+    for (const Vec3& x : corner)
+      if (!(dist(x) <= limit)) return false;
+    return true;
+  };
+  for (const Vec3& p : points_)
+    if (allWithin([&](const Vec3& x) { return norm(x - p); })) return true;
+  for (std::size_t li = 0; li < lines_.size(); ++li) {
+    const AxisBox& lb = lineBoxes_[li];
+    bool far = false;
+    for (std::size_t c = 0; c < 3 && !far; ++c) far = box.lo[c] < lb.lo[c] - tol || box.hi[c] > lb.hi[c] + tol;
+    if (far) continue;
+    const auto& l = lines_[li];
+    const std::size_t n = l.size();
+    const std::size_t segs = closed_[li] ? n : (n > 0 ? n - 1 : 0);
+    if (n == 1 && allWithin([&](const Vec3& x) { return norm(x - l[0]); })) return true;
+    for (std::size_t k = 0; k < segs; ++k) {
+      const Vec3& a = l[k];
+      const Vec3& b = l[(k + 1) % n];
+      bool out = false;
+      for (std::size_t c = 0; c < 3 && !out; ++c)
+        out = box.lo[c] < std::min(a[c], b[c]) - tol || box.hi[c] > std::max(a[c], b[c]) + tol;
+      if (out) continue;
+      if (allWithin([&](const Vec3& x) { return segmentDistance(x, a, b); })) return true;
+    }
+  }
+  return false;
+}
+
+double SpatialCover::distance(const Vec3& p) const {
+  double d = 1e300;
+  for (const Vec3& x : points_) d = std::min(d, norm(p - x));
+  for (std::size_t li = 0; li < lines_.size(); ++li) {
+    const auto& l = lines_[li];
+    const std::size_t n = l.size();
+    if (n == 1) d = std::min(d, norm(p - l[0]));
+    const std::size_t segs = closed_[li] ? n : (n > 0 ? n - 1 : 0);
+    for (std::size_t k = 0; k < segs; ++k) d = std::min(d, segmentDistance(p, l[k], l[(k + 1) % n]));
+  }
+  return d;
+}
+
+}  // namespace zonotrace::trace
