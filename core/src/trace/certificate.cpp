@@ -65,14 +65,29 @@ CrossingSet tracedCrossings(const std::vector<TracedCurve>& curves, const Param4
       if (n == 1) continue;
     }
     const std::size_t segs = curves[ci].closed ? n : n - 1;
+    // An entry immediately followed by an exit at the same point (the polyline touches the box
+    // at one point: a vertex on a face, or a chord through an edge) is one crossing, as the
+    // certified roots count such a touching point once.
+    bool lastWasEntry = false;
     for (std::size_t k = 0; k < segs; ++k) {
       const Param4& a = q[k];
       const Param4& b = q[(k + 1) % n];
       double t0, t1;
       if (!clipSegment(a, b, lo, hi, t0, t1)) continue;
       const Param4 ext = {std::fabs(b[0] - a[0]), std::fabs(b[1] - a[1]), std::fabs(b[2] - a[2]), std::fabs(b[3] - a[3])};
-      if (t0 > 0) out.crossings.push_back({lerp(a, b, t0), ci, ext});
-      if (t1 < 1) out.crossings.push_back({lerp(a, b, t1), ci, ext});
+      if (t0 > 0) {
+        out.crossings.push_back({lerp(a, b, t0), ci, ext});
+        lastWasEntry = true;
+      }
+      if (t1 < 1) {
+        const Param4 x = lerp(a, b, t1);
+        if (lastWasEntry && maxAbsDiff(out.crossings.back().q, x) <= 1e-12 * maxAbsDiff(lo, hi)) {
+          lastWasEntry = false;  // a touch: keep the entry as the single crossing
+          continue;
+        }
+        out.crossings.push_back({x, ci, ext});
+        lastWasEntry = false;
+      }
     }
   }
   return out;
@@ -131,7 +146,7 @@ bool matchCrossings(const std::vector<certify::BoundaryRoot>& roots, const std::
     if (augment(augment, r)) ++matched;
     else unmatchedRoots.push_back(r);
   }
-  return matched == nr && matched == nc;
+  return matched == nc;
 }
 
 void SpatialCover::setPolylines(std::vector<std::vector<Vec3>> polylines, std::vector<bool> closed) {

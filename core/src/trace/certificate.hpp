@@ -42,9 +42,9 @@ CrossingSet tracedCrossings(const std::vector<TracedCurve>& curves, const Param4
 /// vertices inside the closed box with that coordinate at the face's bound.
 std::array<bool, 8> facesCarryingCurves(const std::vector<TracedCurve>& curves, const Param4& lo, const Param4& hi);
 
-/// True if the roots and the crossings can be matched one to one, a root and a crossing being
-/// close when they are within `radius` + ¼ of the crossing's chord extent (per coordinate). `unmatchedRoots` receives the indices of roots left over by a
-/// maximum matching.
+/// Maximum one-to-one matching of roots and crossings, a root and a crossing being close when
+/// they are within `radius` + ¼ of the crossing's chord extent (per coordinate). Returns true if
+/// every crossing is matched; `unmatchedRoots` receives the indices of the roots left over.
 bool matchCrossings(const std::vector<certify::BoundaryRoot>& roots, const std::vector<Crossing>& crossings,
                     const Param4& radius, std::vector<std::size_t>& unmatchedRoots);
 

@@ -324,7 +324,19 @@ class Tracer {
   bool crossingsMatch(const LeafRecord& L, std::vector<std::size_t>& unmatched) const {
     const CrossingSet cs = tracedCrossings(curves, lowCorner(L.pair), highCorner(L.pair));
     if (cs.interiorEnd) return false;
-    return matchCrossings(L.roots, cs.crossings, matchRadius(L.pair), unmatched);
+    const Param4 radius = matchRadius(L.pair);
+    if (!matchCrossings(L.roots, cs.crossings, radius, unmatched)) return false;
+    // A root within rounding of an edge of the box that no polyline crossing reaches is a curve
+    // passing the edge (touching the box at a point, or cutting its corner by less than the
+    // roots' width): it is excused when a traced curve passes it.
+    std::vector<std::size_t> left;
+    for (std::size_t r : unmatched) {
+      const certify::BoundaryRoot& root = L.roots[r];
+      if (!(root.onEdge && liesOnCurves(A, B, curves, root.mid(), opt.tolerance, *std::max_element(radius.begin(), radius.end()))))
+        left.push_back(r);
+    }
+    unmatched = std::move(left);
+    return unmatched.empty();
   }
 
   bool stillExplained(LeafRecord& L) {
