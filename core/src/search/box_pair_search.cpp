@@ -78,7 +78,9 @@ class Search {
         u.lo[c] = std::min(u.lo[c], bb.lo[c]);
         u.hi[c] = std::max(u.hi[c], bb.hi[c]);
       }
-      const double D = u.diameter();
+      // The size scale of "not tiny" is the whole patches' (a refinement searches a small root
+      // pair: its own diameter would let tiny near-tangent pieces pass for an overlap).
+      const double D = opt_.overlapScale > 0 ? opt_.overlapScale : u.diameter();
       overlapMinEdge_ = std::min(30.0 * std::sqrt(opt_.tolerance * D), 0.05 * D);
     }
     std::vector<std::pair<int, int>> stack;

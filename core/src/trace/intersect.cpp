@@ -101,6 +101,15 @@ class Tracer {
 
   IntersectionResult run() {
     const auto t0 = std::chrono::steady_clock::now();
+    {
+      const AxisBox ba = controlPointBox(A), bb = controlPointBox(B);
+      AxisBox u;
+      for (std::size_t c = 0; c < 3; ++c) {
+        u.lo[c] = std::min(ba.lo[c], bb.lo[c]);
+        u.hi[c] = std::max(ba.hi[c], bb.hi[c]);
+      }
+      overlapScale = u.diameter();
+    }
     const SearchResult sr = search(BoxPair{}, kLeafSize, true);
     if (!sr.complete) incomplete("search stopped (work budget or cancellation)");
     for (const Leaf& l : sr.leaves) enqueue(l);
@@ -147,6 +156,7 @@ class Tracer {
     so.tolerance = opt.tolerance;
     so.workBudget = remaining();
     so.cancel = opt.cancel;
+    so.overlapScale = overlapScale;
     SearchResult sr = findCandidatePairs(A, B, so, root);
     spent += sr.stats.boxPairsTested;
     res.stats.boxPairsTested += sr.stats.boxPairsTested;
@@ -471,6 +481,8 @@ class Tracer {
     const TangencyInfo info = classifyTangency(A, B, qs);
     switch (info.kind) {
       case TangencyKind::Coincident:
+        if (std::getenv("ZT_DEBUG_CERT"))
+          std::fprintf(stderr, "coincident at %.17g %.17g %.17g %.17g lmax %g\n", qs[0], qs[1], qs[2], qs[3], info.lambdaMax);
         if (leaf != nullptr) {
           overlapLeaves.push_back(leaf->pair);
           leaf->state = LeafState::Explained;
@@ -528,6 +540,7 @@ class Tracer {
   Param4 margin;
   certify::BoundaryRootFinder roots;
   std::uint64_t spent = 0;
+  double overlapScale = 0;
   bool stopped = false, verified = false;
   std::vector<LeafRecord> leaves;
   std::deque<std::size_t> queue;

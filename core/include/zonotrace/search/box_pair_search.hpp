@@ -65,6 +65,9 @@ struct SearchOptions {
   const CancellationToken* cancel = nullptr;
   /// Test pairs of pieces at most 1/4 wide for coincidence (Overlap leaves).
   bool detectOverlap = true;
+  /// Diameter D of both whole patches for the overlap size threshold; 0: that of the root pair
+  /// searched (set it when searching a sub-pair, as refinement does).
+  double overlapScale = 0;
 };
 
 struct SearchStats {
