@@ -49,6 +49,9 @@ constexpr double kMinLeaf = 1.0 / (1ull << 40);  // parameter width below which 
 constexpr double kSigmaSeed = 1e-5;               // seeds with a smaller angle go to singular handling
 constexpr int kRootRounds = 3;                     // seed-and-rematch rounds per Regular leaf
 constexpr int kVerifyRounds = 4;                   // final verification passes
+// A leaf a tangential curve passes is refined only while its possible-intersection box is at most
+// this many tolerances across (a few levels from the spatial cover); beyond, it is reported.
+constexpr double kTangentialZoneCap = 64;
 
 // Parameter margin per coordinate (u,v,s,t) equivalent to the chords' 3D error (≤ tol/2, plus
 // the corrector's tol/100): 3D error / smallest parameter speed sampled on a 9×9 grid. Used only
@@ -91,7 +94,10 @@ struct LeafRecord {
   std::vector<certify::BoundaryRoot> roots;     // cached certified roots
   bool rootsDone = false;
   bool seeded = false;                          // the centre seed was tried
+  std::size_t origin = 0;                       // the first-level leaf it descends from
 };
+
+constexpr std::size_t kNone = static_cast<std::size_t>(-1);
 
 class Tracer {
  public:
@@ -171,22 +177,36 @@ class Tracer {
       res.statusReason += (res.statusReason.empty() ? "" : "; ") + why;
   }
 
+  // An undecided leaf is reported as the first-level leaf it descends from (a superset), once:
+  // a budget that runs out deep in a refinement would otherwise list every queued descendant.
   void report(std::size_t i, const std::string& why) {
     leaves[i].state = LeafState::Reported;
-    res.unresolved.push_back(unresolvedOf(leaves[i].pair, why));
+    const std::size_t o = leaves[i].origin;
+    if (reportedOrigins.size() <= o) reportedOrigins.resize(o + 1, 0);
+    if (reportedOrigins[o]) return;
+    reportedOrigins[o] = 1;
+    res.unresolved.push_back(unresolvedOf(leaves[o].pair, why));
   }
 
   void enqueue(const Leaf& l) {
     switch (l.kind) {
       case LeafKind::Overlap: overlapLeaves.push_back(l.pair); return;
       case LeafKind::Unresolved:
-        res.unresolved.push_back(unresolvedOf(l.pair, "work budget exhausted"));
         incomplete("work budget exhausted");
+        if (currentOrigin != kNone) {
+          leaves.emplace_back();
+          leaves.back().pair = l.pair;
+          leaves.back().origin = currentOrigin;
+          report(leaves.size() - 1, "work budget exhausted");
+        } else {
+          res.unresolved.push_back(unresolvedOf(l.pair, "work budget exhausted"));
+        }
         return;
       default:
         leaves.emplace_back();
         leaves.back().pair = l.pair;
         leaves.back().kind = l.kind;
+        leaves.back().origin = currentOrigin == kNone ? leaves.size() - 1 : currentOrigin;
         queue.push_back(leaves.size() - 1);
     }
   }
@@ -461,7 +481,34 @@ class Tracer {
       L.byRoots = false;
       return;
     }
+    // Along a tangential curve the only certificate is the spatial cover, which needs leaves
+    // about the tolerance's size all along the curve (first-order enclosures cannot separate a
+    // second component from a curve where the surfaces touch). A leaf the tangential curve passes
+    // is refined only while that is a few levels away; beyond, the zone is reported.
+    if (passedByTangentialCurve(L.pair) && possibleBox(L.pair).diameter() > kTangentialZoneCap * opt.tolerance) {
+      report(i, "tangential zone: surfaces touch along a curve; not certified at this tolerance");
+      incomplete("tangential curve not certified (zone reported)");
+      return;
+    }
     refine(i, "singular leaf not covered by the output");
+  }
+
+  bool passedByTangentialCurve(const BoxPair& p) const {
+    const double w[4] = {p.a.widthU(), p.a.widthV(), p.b.widthU(), p.b.widthV()};
+    Param4 lo = lowCorner(p), hi = highCorner(p);
+    for (std::size_t k = 0; k < 4; ++k) {
+      lo[k] -= 0.5 * w[k];
+      hi[k] += 0.5 * w[k];
+    }
+    for (const auto& c : curves) {
+      if (!c.tangential) continue;
+      const std::size_t n = c.q.size();
+      for (std::size_t k = 0; k + 1 < n || (n == 1 && k == 0); ++k) {
+        double t0, t1;
+        if (clipSegment(c.q[k], c.q[std::min(k + 1, n - 1)], lo, hi, t0, t1)) return true;
+      }
+    }
+    return false;
   }
 
   bool nearSingular(const Param4& q) const {
@@ -522,14 +569,16 @@ class Tracer {
       sr = search(pair, w / 4, false);
     }
     if (!sr.complete) incomplete("refinement search stopped (work budget or cancellation)");
+    currentOrigin = leaves[i].origin;
     for (const Leaf& l : sr.leaves) {
       if (l.kind != LeafKind::Overlap && l.kind != LeafKind::Unresolved && l.pair.a == pair.a && l.pair.b == pair.b) {
-        res.unresolved.push_back(unresolvedOf(l.pair, "refinement made no progress"));
+        report(i, "refinement made no progress");
         incomplete("undecided region");
         continue;
       }
       enqueue(l);
     }
+    currentOrigin = kNone;
   }
 
   const BezierPatch& A;
@@ -540,6 +589,8 @@ class Tracer {
   Param4 margin;
   certify::BoundaryRootFinder roots;
   std::uint64_t spent = 0;
+  std::size_t currentOrigin = kNone;  // while refining: the refined leaf's origin
+  std::vector<char> reportedOrigins;
   double overlapScale = 0;
   bool stopped = false, verified = false;
   std::vector<LeafRecord> leaves;
