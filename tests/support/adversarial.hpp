@@ -74,6 +74,7 @@
 //   - a random rigid motion (uniform rotation + translation) of both patches and of the truth
 //     (vs axis-aligned, untransformed);
 //   - swapping A and B.
+// Height-field families also draw (30%) lines / centre lines exactly along a parameter axis.
 // Positions are random reals (non-dyadic) relative to any leaf grid.
 #include <algorithm>
 #include <array>
@@ -743,9 +744,18 @@ inline AdversarialPair generate(Family f, std::uint64_t seed) {
       ax = rng.uni(-0.5, 0.5);   // the anchor point (local)
       ay = rng.uni(-0.5, 0.5);
       W = rng.logu(0.05, 1.5);
-      beta = rng.uni(0, 2 * kPi);
-      bx = std::cos(beta);   // direction (lines / centre line)
-      by = std::sin(beta);
+      // Direction of the lines / of the centres' line: random, or (30%) exactly along a parameter
+      // axis (then the line runs along a row of any leaf grid).
+      if (rng.coin(0.3)) {
+        const int k = rng.integer(0, 3);
+        beta = k * kPi / 2;
+        bx = k == 0 ? 1.0 : (k == 2 ? -1.0 : 0.0);
+        by = k == 1 ? 1.0 : (k == 3 ? -1.0 : 0.0);
+      } else {
+        beta = rng.uni(0, 2 * kPi);
+        bx = std::cos(beta);
+        by = std::sin(beta);
+      }
       std::function<double(double)> steepPerA;   // bound of |∇f|/A over the rectangle of size W
       if (f == Family::LoopBesideLine) {
         r = rng.logu(20 * tol, 1e-2);

@@ -13,9 +13,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <unordered_map>
 
 #include "support/adversarial.hpp"
+#include "support/case_files.hpp"
+#include "zonotrace/patch/case_file.hpp"
 #include "support/oracle.hpp"
 
 namespace zts = zonotrace::testing;
@@ -243,6 +246,40 @@ TEST(AdversarialGeneratorVariants, ElevationAndMoebiusKeepTheSurface) {
       EXPECT_LT(ad::norm(ad::sub(x, y)), 1e-13);
       EXPECT_LT(patchDistance(o2, g2, x), 1e-12);
     }
+}
+
+
+// The regression case files written from this generator (tests/data/adversarial/<family>-<seed>.json,
+// see certificate_property_test.cpp, ZT_PROPERTY_CASES_OUT) parse as cases and still match the
+// generator: same patches, expectation = the truth's counts and length. If the generator is changed
+// on purpose, rewrite them with ZT_PROPERTY_CASES_OUT.
+TEST(AdversarialGeneratorCases, CaseFilesMatchTheGenerator) {
+  const std::filesystem::path dir = std::filesystem::path(ZT_CASES_DIR).parent_path() / "data" / "adversarial";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " does not exist";
+  int n = 0;
+  for (const auto& path : zts::caseFiles(dir.string())) {
+    SCOPED_TRACE(path.string());
+    const zonotrace::IntersectionCase k = zonotrace::readCaseFile(path.string());
+    const std::string stem = path.stem().string();
+    const auto dash = stem.rfind('-');
+    ASSERT_NE(dash, std::string::npos);
+    const auto fam = zts::familyFromName(stem.substr(0, dash));
+    ASSERT_TRUE(fam.has_value());
+    const zts::AdversarialPair pr = zts::generate(*fam, std::stoull(stem.substr(dash + 1)));
+    EXPECT_EQ(k.a.points(), pr.a.points());
+    EXPECT_EQ(k.b.points(), pr.b.points());
+    EXPECT_EQ(k.a.weights(), pr.a.weights());
+    EXPECT_EQ(k.b.weights(), pr.b.weights());
+    EXPECT_EQ(k.tolerance, pr.tolerance);
+    ASSERT_TRUE(k.expect.has_value());
+    EXPECT_EQ(k.expect->closedLoops, pr.count(Kind::ClosedLoop));
+    EXPECT_EQ(k.expect->openCurves, pr.count(Kind::OpenCurve));
+    EXPECT_EQ(k.expect->isolatedPoints, pr.count(Kind::Point));
+    ASSERT_TRUE(k.expect->length.has_value());
+    EXPECT_NEAR(*k.expect->length, pr.length(), 1e-12 * (1 + pr.length()));
+    ++n;
+  }
+  std::printf("  %d adversarial case files match the generator\n", n);
 }
 
 }  // namespace

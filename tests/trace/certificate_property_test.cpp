@@ -18,6 +18,7 @@
 //   ZT_PROPERTY_SEED   base seed (default 1); family f uses seeds base, base+1, ...
 //   ZT_PROPERTY_COUNT  number of pairs (default 1000), split evenly over the 6 families
 //   ZT_PROPERTY_ONLY   "family:seed", e.g. "loop-line:17": run that pair alone, verbosely
+//   ZT_PROPERTY_FAMILIES  comma-separated family names: run only those (each still gets COUNT/6)
 //   ZT_PROPERTY_BUDGET IntersectOptions.workBudget (default 1000000)
 //   ZT_PROPERTY_DEADLINE  seconds before a pair is cancelled (default 30; counted incomplete)
 //   ZT_PROPERTY_CASES_OUT directory: write the wrong pairs there as case files (FORMAT.md), at most
@@ -262,6 +263,7 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
   const std::uint64_t budget = std::stoull(env("ZT_PROPERTY_BUDGET", "1000000"));
   const double deadline = std::stod(env("ZT_PROPERTY_DEADLINE", "30"));
   const std::string only = env("ZT_PROPERTY_ONLY");
+  const std::string families = env("ZT_PROPERTY_FAMILIES");
   const std::string casesOut = env("ZT_PROPERTY_CASES_OUT");
   const int casesMax = std::stoi(env("ZT_PROPERTY_CASES_MAX", "10"));
 
@@ -275,6 +277,8 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
   } else {
     const int nf = static_cast<int>(zts::kAllFamilies.size());
     for (int fi = 0; fi < nf; ++fi) {
+      const std::string name = zts::familyName(zts::kAllFamilies[static_cast<std::size_t>(fi)]);
+      if (!families.empty() && ("," + families + ",").find("," + name + ",") == std::string::npos) continue;
       const int n = count / nf + (fi < count % nf ? 1 : 0);
       for (int k = 0; k < n; ++k) jobs.push_back({zts::kAllFamilies[static_cast<std::size_t>(fi)], base + k});
     }
@@ -309,6 +313,22 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
       for (std::size_t c = 0; c < pr.truth.size(); ++c)
         std::printf("  truth %zu: %s, length %.6g\n", c, zts::kindName(pr.truth[c].kind), pr.truth[c].length());
       std::printf("  min crossing angle %.3g, separation %.3g\n", pr.minCrossingAngle, pr.separation);
+      for (std::size_t c = 0; c < res.curves.size(); ++c) {
+        const auto& cv = res.curves[c];
+        if (cv.points.empty()) continue;
+        double len = 0;
+        for (std::size_t k = 0; k + 1 < cv.points.size(); ++k) len += dist(cv.points[k], cv.points[k + 1]);
+        std::string ends;
+        for (const auto& e : cv.ends) ends += e + " ";
+        std::printf("  curve %zu: %s, %zu vertices, length %.6g, ends [%s], uvA (%.6g,%.6g)->(%.6g,%.6g), "
+                    "stB (%.6g,%.6g)->(%.6g,%.6g)\n",
+                    c, cv.closed ? "closed" : "open", cv.points.size(), len, ends.c_str(), cv.uvA.front()[0],
+                    cv.uvA.front()[1], cv.uvA.back()[0], cv.uvA.back()[1], cv.stB.front()[0], cv.stB.front()[1],
+                    cv.stB.back()[0], cv.stB.back()[1]);
+      }
+      for (const auto& ip : res.isolatedPoints)
+        std::printf("  isolated point (%.9g,%.9g,%.9g), %.3g from the truth\n", ip.point[0], ip.point[1], ip.point[2],
+                    pr.distanceToTruth(ip.point));
     }
     Verdict v;
     if (!exception.empty()) {
