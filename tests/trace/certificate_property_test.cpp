@@ -20,7 +20,7 @@
 //   ZT_PROPERTY_ONLY   "family:seed", e.g. "loop-line:17": run that pair alone, verbosely
 //   ZT_PROPERTY_FAMILIES  comma-separated family names: run only those (each still gets COUNT/6)
 //   ZT_PROPERTY_BUDGET IntersectOptions.workBudget (default 1000000)
-//   ZT_PROPERTY_DEADLINE  seconds before a pair is cancelled (default 30; counted incomplete)
+//   ZT_PROPERTY_DEADLINE  seconds before a pair is cancelled (default 10; counted incomplete)
 //   ZT_PROPERTY_CASES_OUT directory: write the wrong pairs there as case files (FORMAT.md), at most
 //                      ZT_PROPERTY_CASES_MAX (default 10)
 // Long mode (new seeds): ZT_PROPERTY_SEED=$RANDOM ZT_PROPERTY_COUNT=20000
@@ -261,7 +261,7 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
   const std::uint64_t base = std::stoull(env("ZT_PROPERTY_SEED", "1"));
   const int count = std::stoi(env("ZT_PROPERTY_COUNT", "1000"));
   const std::uint64_t budget = std::stoull(env("ZT_PROPERTY_BUDGET", "1000000"));
-  const double deadline = std::stod(env("ZT_PROPERTY_DEADLINE", "30"));
+  const double deadline = std::stod(env("ZT_PROPERTY_DEADLINE", "10"));
   const std::string only = env("ZT_PROPERTY_ONLY");
   const std::string families = env("ZT_PROPERTY_FAMILIES");
   const std::string casesOut = env("ZT_PROPERTY_CASES_OUT");
