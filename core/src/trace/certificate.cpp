@@ -164,42 +164,108 @@ void SpatialCover::setPolylines(std::vector<std::vector<Vec3>> polylines, std::v
   }
 }
 
-bool SpatialCover::covers(const AxisBox& box, double tol) const {
-  Vec3 corner[8];
-  double scale = 0;
-  for (int i = 0; i < 8; ++i) {
-    for (std::size_t c = 0; c < 3; ++c) {
-      corner[i][c] = ((i >> c) & 1) ? box.hi[c] : box.lo[c];
-      scale = std::max(scale, std::fabs(corner[i][c]));
-    }
+namespace {
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// Upper bound of e·x over the enclosure (zonotope when present, and its box), with a rounding
+// margin: every product and sum below is within a few ulps of its magnitude sum M.
+double support(const Enclosure& enc, const Vec3& e) {
+  double boxH = 0, boxM = 0;
+  for (std::size_t c = 0; c < 3; ++c) {
+    const double v = e[c] >= 0 ? e[c] * enc.box.hi[c] : e[c] * enc.box.lo[c];
+    boxH += v;
+    boxM += std::fabs(v);
   }
-  // The computed distances are within a few ulps of the coordinates of the exact ones.
-  const double limit = tol - 64 * std::numeric_limits<double>::epsilon() * (scale + tol);
+  double h = boxH + 8 * kEps * boxM;
+  if (enc.kind == BounderKind::Zonotope) {
+    const Zonotope3& z = enc.zono;
+    double s = dot(e, z.center), m = std::fabs(s);
+    for (int k = 0; k < z.count; ++k) {
+      const double g = std::fabs(dot(e, z.gen[static_cast<std::size_t>(k)]));
+      s += g;
+      m += g;
+    }
+    for (std::size_t c = 0; c < 3; ++c) {
+      const double r = std::fabs(e[c]) * z.radius[c];
+      s += r;
+      m += r;
+    }
+    h = std::min(h, s + (4.0 * (z.count + 8)) * kEps * m);
+  }
+  return h;
+}
+
+// An orthonormal frame with e1 along d (d ≠ 0).
+void frame(const Vec3& d, Vec3& e1, Vec3& e2, Vec3& e3) {
+  e1 = normalized(d);
+  const Vec3 helper = std::fabs(e1[0]) < 0.6 ? Vec3{1, 0, 0} : (std::fabs(e1[1]) < 0.6 ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
+  e2 = normalized(cross(e1, helper));
+  e3 = cross(e1, e2);
+}
+
+}  // namespace
+
+bool SpatialCover::covers(const Enclosure& ea, const Enclosure& eb, double tol) const {
+  AxisBox box;
+  for (std::size_t c = 0; c < 3; ++c) {
+    box.lo[c] = std::max(ea.box.lo[c], eb.box.lo[c]);
+    box.hi[c] = std::min(ea.box.hi[c], eb.box.hi[c]);
+    if (box.lo[c] > box.hi[c]) return true;  // disjoint boxes: no intersection point to cover
+  }
+  double scale = tol;
+  for (std::size_t c = 0; c < 3; ++c) scale = std::max({scale, std::fabs(box.lo[c]), std::fabs(box.hi[c])});
+  // Corners and distances are computed in floating point: a margin of a few ulps of the scale.
+  const double limit = tol - 64 * kEps * scale;
   if (!(limit > 0)) return false;
-  const auto allWithin = [&](auto&& dist) {
-    for (const Vec3& x : corner)
-      if (!(dist(x) <= limit)) return false;
+  // O's corners in the frame (e1,e2,e3); false if O is empty (then P is empty: covered).
+  const auto orientedCorners = [&](const Vec3& e1, const Vec3& e2, const Vec3& e3, Vec3 out[8]) {
+    const Vec3 axes[3] = {e1, e2, e3};
+    double lo[3], hi[3];
+    for (int i = 0; i < 3; ++i) {
+      hi[i] = std::min(support(ea, axes[i]), support(eb, axes[i]));
+      lo[i] = -std::min(support(ea, -1.0 * axes[i]), support(eb, -1.0 * axes[i]));
+      if (lo[i] > hi[i]) return false;
+    }
+    for (int k = 0; k < 8; ++k) {
+      const double t0 = (k & 1) ? hi[0] : lo[0], t1 = (k & 2) ? hi[1] : lo[1], t2 = (k & 4) ? hi[2] : lo[2];
+      out[k] = t0 * e1 + t1 * e2 + t2 * e3;
+    }
     return true;
   };
-  for (const Vec3& p : points_)
-    if (allWithin([&](const Vec3& x) { return norm(x - p); })) return true;
+  const auto near = [&](const AxisBox& b) {
+    for (std::size_t c = 0; c < 3; ++c)
+      if (box.lo[c] > b.hi[c] + tol || box.hi[c] < b.lo[c] - tol) return false;
+    return true;
+  };
+  Vec3 corner[8];
+  for (const Vec3& p : points_) {
+    if (!near(AxisBox{p, p})) continue;
+    if (!orientedCorners({1, 0, 0}, {0, 1, 0}, {0, 0, 1}, corner)) return true;
+    bool all = true;
+    for (const Vec3& x : corner) all = all && norm(x - p) <= limit;
+    if (all) return true;
+  }
   for (std::size_t li = 0; li < lines_.size(); ++li) {
-    const AxisBox& lb = lineBoxes_[li];
-    bool far = false;
-    for (std::size_t c = 0; c < 3 && !far; ++c) far = box.lo[c] < lb.lo[c] - tol || box.hi[c] > lb.hi[c] + tol;
-    if (far) continue;
+    if (!near(lineBoxes_[li])) continue;
     const auto& l = lines_[li];
     const std::size_t n = l.size();
     const std::size_t segs = closed_[li] ? n : (n > 0 ? n - 1 : 0);
-    if (n == 1 && allWithin([&](const Vec3& x) { return norm(x - l[0]); })) return true;
-    for (std::size_t k = 0; k < segs; ++k) {
+    for (std::size_t k = 0; k < std::max<std::size_t>(segs, n == 1 ? 1 : 0); ++k) {
       const Vec3& a = l[k];
       const Vec3& b = l[(k + 1) % n];
-      bool out = false;
-      for (std::size_t c = 0; c < 3 && !out; ++c)
-        out = box.lo[c] < std::min(a[c], b[c]) - tol || box.hi[c] > std::max(a[c], b[c]) + tol;
-      if (out) continue;
-      if (allWithin([&](const Vec3& x) { return segmentDistance(x, a, b); })) return true;
+      bool far = false;
+      for (std::size_t c = 0; c < 3 && !far; ++c)
+        far = box.lo[c] > std::max(a[c], b[c]) + tol || box.hi[c] < std::min(a[c], b[c]) - tol;
+      if (far) continue;
+      Vec3 e1, e2, e3;
+      const Vec3 d = b - a;
+      if (norm(d) > 0) frame(d, e1, e2, e3);
+      else e1 = {1, 0, 0}, e2 = {0, 1, 0}, e3 = {0, 0, 1};
+      if (!orientedCorners(e1, e2, e3, corner)) return true;
+      bool all = true;
+      for (const Vec3& x : corner) all = all && segmentDistance(x, a, b) <= limit;
+      if (all) return true;
     }
   }
   return false;

@@ -6,10 +6,16 @@
 // the pair's 4D box, to be matched one to one with the certified boundary roots
 // (certify/boundary_roots.hpp).
 //
-// Spatial cover (any pair): every true intersection point of the pair lies in X = box(A piece)
-// ∩ box(B piece) (both sound 3D enclosures); if every point of X is within `tol` of one output
-// chord (or point), the pair is covered. The distance to a segment is convex, so its maximum
-// over the box X is attained at one of X's 8 corners: testing the corners is exact.
+// Spatial cover (any pair): every true intersection point of the pair lies in P = Z_A ∩ Z_B,
+// Z the sound enclosures of the two pieces (zonotope ∩ control-point box, enclose/). For a chord
+// a→b take the frame e1 = (b−a)/|b−a|, e2, e3 and the oriented box
+//     O = { x : −h(−e_i) ≤ e_i·x ≤ h(e_i) },  h(e) = min(h_ZA(e), h_ZB(e))  (support functions),
+// which contains P because P lies in each of Z_A, Z_B. If every point of O is within `tol` of the
+// chord, every intersection point of the pair is: the distance to a segment is convex, so its
+// maximum over O is attained at one of O's 8 corners, which are tested. Where the two pieces lie
+// on either side of the curve (a transversal crossing, or two faces meeting along a shared
+// boundary) O is a thin tube around the chord, so leaves need only be small enough for the
+// enclosures' excess, not for the tolerance. Supports and corners carry rounding margins.
 #include <array>
 #include <cstddef>
 #include <vector>
@@ -56,8 +62,8 @@ class SpatialCover {
  public:
   void setPolylines(std::vector<std::vector<Vec3>> polylines, std::vector<bool> closed);
   void addPoint(const Vec3& p) { points_.push_back(p); }
-  /// True if every point of the box is within tol of one chord or point.
-  bool covers(const AxisBox& box, double tol) const;
+  /// True if every point of Z_A ∩ Z_B is within tol of one chord or point (see above).
+  bool covers(const Enclosure& a, const Enclosure& b, double tol) const;
   /// Distance from p to the nearest chord or point.
   double distance(const Vec3& p) const;
 

@@ -306,6 +306,10 @@ class Tracer {
   }
 
   // ---- certificates ------------------------------------------------------------------------
+  // The sound enclosures of the pair's two pieces (zonotope ∩ control-point box).
+  std::pair<Enclosure, Enclosure> enclosures(const BoxPair& p) const {
+    return {enclose(A.subPatch(p.a), BounderKind::Zonotope), enclose(B.subPatch(p.b), BounderKind::Zonotope)};
+  }
   AxisBox possibleBox(const BoxPair& p) const {
     const AxisBox ba = controlPointBox(A.subPatch(p.a));
     const AxisBox bb = controlPointBox(B.subPatch(p.b));
@@ -318,12 +322,9 @@ class Tracer {
   }
 
   bool spatiallyCovered(const BoxPair& p) {
-    const AxisBox x = possibleBox(p);
-    for (std::size_t c = 0; c < 3; ++c)
-      if (x.lo[c] > x.hi[c]) return true;  // the boxes are disjoint: nothing to explain
-    if (x.diameter() > 2 * opt.tolerance) return false;
+    const auto [ea, eb] = enclosures(p);
     refreshCover();
-    return cover.covers(x, opt.tolerance);
+    return cover.covers(ea, eb, opt.tolerance);
   }
 
   Param4 matchRadius(const BoxPair& p) const {
