@@ -271,6 +271,36 @@ bool SpatialCover::covers(const Enclosure& ea, const Enclosure& eb, double tol) 
   return false;
 }
 
+double SpatialCover::tubeHalfWidth(const Enclosure& ea, const Enclosure& eb, const std::vector<bool>& only,
+                                   double tol) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t li = 0; li < lines_.size(); ++li) {
+    if (li >= only.size() || !only[li]) continue;
+    const auto& l = lines_[li];
+    const std::size_t n = l.size();
+    const std::size_t segs = closed_[li] ? n : (n > 0 ? n - 1 : 0);
+    for (std::size_t k = 0; k < segs; ++k) {
+      const Vec3& a = l[k];
+      const Vec3& b = l[(k + 1) % n];
+      bool far = false;
+      for (std::size_t c = 0; c < 3 && !far; ++c)
+        far = std::max(ea.box.lo[c], eb.box.lo[c]) > std::max(a[c], b[c]) + tol ||
+              std::min(ea.box.hi[c], eb.box.hi[c]) < std::min(a[c], b[c]) - tol;
+      if (far || !(norm(b - a) > 0)) continue;
+      Vec3 e1, e2, e3;
+      frame(b - a, e1, e2, e3);
+      double w = 0;
+      for (const Vec3& e : {e2, e3}) {
+        const double hi = std::min(support(ea, e), support(eb, e)) - dot(e, a);
+        const double lo = -std::min(support(ea, -1.0 * e), support(eb, -1.0 * e)) - dot(e, a);
+        w = std::max({w, std::fabs(hi), std::fabs(lo)});
+      }
+      best = std::min(best, w);
+    }
+  }
+  return best;
+}
+
 double SpatialCover::distance(const Vec3& p) const {
   double d = 1e300;
   for (const Vec3& x : points_) d = std::min(d, norm(p - x));

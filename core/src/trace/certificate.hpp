@@ -64,6 +64,10 @@ class SpatialCover {
   void addPoint(const Vec3& p) { points_.push_back(p); }
   /// True if every point of Z_A ∩ Z_B is within tol of one chord or point (see above).
   bool covers(const Enclosure& a, const Enclosure& b, double tol) const;
+  /// The smallest half-width across the chord of the oriented box O (see above), over the chords
+  /// of the given curves passing near the pieces; +inf if none. Where it is not much smaller than
+  /// the pieces, refinement cannot make O thin (the surfaces touch along the curve).
+  double tubeHalfWidth(const Enclosure& a, const Enclosure& b, const std::vector<bool>& onlyCurves, double tol) const;
   /// Distance from p to the nearest chord or point.
   double distance(const Vec3& p) const;
 

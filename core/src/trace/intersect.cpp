@@ -322,6 +322,7 @@ class Tracer {
   }
 
   bool spatiallyCovered(const BoxPair& p) {
+    if (insideOverlap(p)) return true;
     const auto [ea, eb] = enclosures(p);
     refreshCover();
     return cover.covers(ea, eb, opt.tolerance);
@@ -486,12 +487,36 @@ class Tracer {
     // about the tolerance's size all along the curve (first-order enclosures cannot separate a
     // second component from a curve where the surfaces touch). A leaf the tangential curve passes
     // is refined only while that is a few levels away; beyond, the zone is reported.
-    if (passedByTangentialCurve(L.pair) && possibleBox(L.pair).diameter() > kTangentialZoneCap * opt.tolerance) {
+    if (passedByTangentialCurve(L.pair) && possibleBox(L.pair).diameter() > kTangentialZoneCap * opt.tolerance &&
+        !tubeThinning(L.pair)) {
       report(i, "tangential zone: surfaces touch along a curve; not certified at this tolerance");
       incomplete("tangential curve not certified (zone reported)");
       return;
     }
     refine(i, "singular leaf not covered by the output");
+  }
+
+  // True if the oriented box around the nearest tangential chord is thinner than a quarter of the
+  // pieces: the pieces lie on either side of the curve (two faces meeting tangentially along a
+  // shared boundary), so refinement makes the tube thin and the spatial cover will close it.
+  bool tubeThinning(const BoxPair& p) {
+    const auto [ea, eb] = enclosures(p);
+    refreshCover();
+    std::vector<bool> tangential;
+    for (const auto& c : curves) tangential.push_back(c.tangential);
+    const double size = std::min(ea.box.diameter(), eb.box.diameter());
+    return cover.tubeHalfWidth(ea, eb, tangential, opt.tolerance) <= 0.25 * size;
+  }
+
+  // A pair whose A box (or B box) lies in one overlap leaf's: every intersection point in it is
+  // a point of that overlap region (an output).
+  bool insideOverlap(const BoxPair& p) const {
+    const auto inside = [](const ParamBox& x, const ParamBox& y) {
+      return x.u0 >= y.u0 && x.u1 <= y.u1 && x.v0 >= y.v0 && x.v1 <= y.v1;
+    };
+    for (const BoxPair& o : overlapLeaves)
+      if (inside(p.a, o.a) || inside(p.b, o.b)) return true;
+    return false;
   }
 
   bool passedByTangentialCurve(const BoxPair& p) const {
