@@ -1,6 +1,6 @@
 # One GoogleTest executable per core folder: tests/<folder>/*.cpp -> zt_test_<folder>.
 # tests/support/ holds header-only test helpers (independent oracles), shared by all.
-set(ZT_TEST_FOLDERS arith patch enclose search trace result io cli model batch)
+set(ZT_TEST_FOLDERS arith patch enclose search certify trace result io cli model batch)
 foreach(folder ${ZT_TEST_FOLDERS})
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(folder MATCHES "^(model|batch)$" AND NOT TARGET zonotrace_batch)
@@ -22,6 +22,9 @@ foreach(folder ${ZT_TEST_FOLDERS})
                             TKTopAlgo TKBO TKPrim TKMesh TKShHealing TKXSBase TKSTEP CGAL::CGAL)
       target_compile_definitions(zt_test_${folder} PRIVATE ZT_STEP_DIR="${PROJECT_SOURCE_DIR}/tests/data/step"
                                  ZT_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+    endif()
+    if(folder STREQUAL "certify")   # tests the internal interval evaluator too
+      target_include_directories(zt_test_${folder} PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
     endif()
     if(folder STREQUAL "cli")
       add_dependencies(zt_test_${folder} zonotrace)   # runs the built command line
