@@ -161,7 +161,8 @@ class Search {
     const int p = net.degreeU(), q = net.degreeV();
     pc.minEdge = std::min(std::min(dist(net.point(0, 0), net.point(p, 0)), dist(net.point(0, q), net.point(p, q))),
                           std::min(dist(net.point(0, 0), net.point(0, q)), dist(net.point(p, 0), net.point(p, q))));
-    const bool su = box.widthU() > opt_.leafSize, sv = box.widthV() > opt_.leafSize;
+    const bool big = opt_.leafDiameter <= 0 || pc.diameter > opt_.leafDiameter;
+    const bool su = big && box.widthU() > opt_.leafSize, sv = big && box.widthV() > opt_.leafSize;
     if (su || sv) {
       double lu = 0, lv = 0;  // longest control polygon along u / along v
       for (int j = 0; j <= q; ++j) {

@@ -155,9 +155,10 @@ class Tracer {
   // ---- budget and bookkeeping ------------------------------------------------------------
   std::uint64_t remaining() const { return spent >= opt.workBudget ? 0 : opt.workBudget - spent; }
 
-  SearchResult search(const BoxPair& root, double leafSize, bool stopAtRegular) {
+  SearchResult search(const BoxPair& root, double leafSize, bool stopAtRegular, double leafDiameter = 0) {
     SearchOptions so;
     so.leafSize = leafSize;
+    so.leafDiameter = leafDiameter;
     so.stopAtRegular = stopAtRegular;
     so.tolerance = opt.tolerance;
     so.workBudget = remaining();
@@ -256,11 +257,14 @@ class Tracer {
 
   // A new branch that runs along an existing one (a seed on a collapsed edge, where the same 3D
   // point has many parameters) is the same curve: its interior vertices lie on the old one.
-  bool duplicates(const TracedCurve& c) const {
-    if (c.q.size() < 3) return !c.q.empty() && liesOnCurves(A, B, curves, c.q[c.q.size() / 2], opt.tolerance, 1e-6);
-    for (double f : {0.25, 0.5, 0.75}) {
-      const auto k = static_cast<std::size_t>(f * static_cast<double>(c.q.size() - 1));
-      if (!liesOnCurves(A, B, curves, c.q[k], opt.tolerance, 1e-6)) return false;
+  // The test is in 3D: on a collapsed edge the parameters of one 3D point differ.
+  bool duplicates(const TracedCurve& c) {
+    if (curves.empty()) return false;
+    refreshCover();
+    const std::size_t n = c.q.size();
+    for (double f : {0.0, 0.25, 0.5, 0.75, 1.0}) {
+      const auto k = static_cast<std::size_t>(f * static_cast<double>(n - 1));
+      if (!(cover.distance(pointOf(clampToDomain(c.q[k]))) <= opt.tolerance)) return false;
     }
     return true;
   }
@@ -586,13 +590,16 @@ class Tracer {
       return;
     }
     leaves[i].state = LeafState::Refined;
-    // A Regular pair would come back whole from a search that stops at Regular pairs.
-    SearchResult sr = search(pair, w / 4, kind != LeafKind::Regular);
+    // Children a quarter of the pair's 3D size (pieces along a collapsed edge are not split
+    // along it), down to the parameter floor. A Regular pair would come back whole from a search
+    // that stops at Regular pairs.
+    const double diameter = std::max(controlPointBox(A.subPatch(pair.a)).diameter(), controlPointBox(B.subPatch(pair.b)).diameter());
+    SearchResult sr = search(pair, kMinLeaf / 2, kind != LeafKind::Regular, diameter / 4);
     if (kind != LeafKind::Regular && sr.leaves.size() == 1 && sr.leaves[0].kind == LeafKind::Regular &&
         sr.leaves[0].pair.a == pair.a && sr.leaves[0].pair.b == pair.b) {
       // Proven Regular whole (its first search reached the leaf size through other split paths):
       // split it like any other Regular pair.
-      sr = search(pair, w / 4, false);
+      sr = search(pair, kMinLeaf / 2, false, diameter / 4);
     }
     if (!sr.complete) incomplete("refinement search stopped (work budget or cancellation)");
     currentOrigin = leaves[i].origin;

@@ -56,6 +56,10 @@ struct SearchOptions {
   /// Every surviving pair is split until both of its boxes are at most this wide in each
   /// parameter (the comparison rule of `zonotrace prune`).
   double leafSize = 1.0 / 64.0;
+  /// If > 0, a piece whose control-net box diameter (3D, model units) is at most this is not
+  /// split either: leaves are then small in space, not in parameters (a piece along a collapsed
+  /// edge is not split along the edge, where it has no extent).
+  double leafDiameter = 0;
   /// If true, a pair proven Regular becomes a leaf as soon as it is (used by `intersect`).
   bool stopAtRegular = false;
   /// Absolute 3D distance used for overlap detection.
