@@ -225,21 +225,28 @@ void splitPolygon(int n, double t, H4* poly, H4* left, H4* right) {
 
 }  // namespace
 
-// Error bound for one split. Each de Casteljau level forms s*a + t*b (s = 1-t rounded:
-// the split is then exact at the represented s,t, whose sum differs from 1 by <= u).
-// Per level the new rounding is <= 3u |max coefficient| (two products, one sum) plus the
-// (s+t-1) defect u|max|; n levels give <= 4 n u M_h on the homogeneous coefficients, on top of
-// the inherited error (propagated with factor s+t <= 1+u). For rational patches the projected
-// points P = X/w then carry (e_h (1 + |P|_max)) / (w_min - e_h) + u |P|_max. A factor 1.01
-// absorbs the second-order terms of this first-order analysis.
-static double splitErrorBound(int n, double inheritedProjected, bool rational, double maxAbsPoint, double wMax,
-                              double wMin) {
+// Error bounds for one split, kept on the homogeneous net (X = w·P, w) so that they add up
+// from split to split instead of compounding through the projection.
+// Each de Casteljau level forms s*a + t*b (s = 1-t rounded: the split is then exact at the
+// represented s,t, whose sum differs from 1 by <= u). Per level the new rounding is <= 3u |max
+// coefficient| (two products, one sum) plus the (s+t-1) defect u|max|; n levels give <= 4 n u M
+// on the homogeneous coefficients, on top of the inherited error (propagated with factor
+// s+t <= 1+u). Forming X = w·P from the stored projected points adds u |X|, storing P = X/w
+// another u |P|. The projected points then carry |X/w − X̃/w̃| <= (e_X + |P|_max e_w) /
+// (w_min − e_w) + 2u |P|_max. A factor 1.01 absorbs the second-order terms of this first-order
+// analysis.
+struct SplitErrors {
+  double homogeneous, weight, projected;
+};
+static SplitErrors splitErrorBound(int n, double inheritedH, double inheritedW, bool rational, double maxAbsPoint,
+                                   double wMax, double wMin) {
   const double Mh = std::max(maxAbsPoint * wMax, wMax);
-  double eh = inheritedProjected * wMax + (4.0 * n + 2.0) * kEps * Mh;
-  if (!rational) return 1.01 * eh;
-  const double denom = wMin - eh;
-  if (!(denom > 0)) return std::numeric_limits<double>::infinity();
-  return 1.01 * ((eh * (1.0 + maxAbsPoint)) / denom + 2.0 * kEps * maxAbsPoint);
+  const double eX = 1.01 * (inheritedH + (4.0 * n + 3.0) * kEps * Mh);
+  if (!rational) return {eX, 0.0, eX};
+  const double eW = 1.01 * (inheritedW + (4.0 * n + 2.0) * kEps * wMax);
+  const double denom = wMin - eW;
+  if (!(denom > 0)) return {eX, eW, std::numeric_limits<double>::infinity()};
+  return {eX, eW, 1.01 * ((eX + maxAbsPoint * eW) / denom + 2.0 * kEps * maxAbsPoint)};
 }
 
 std::pair<BezierPatch, BezierPatch> BezierPatch::split(double t, bool alongU) const {
@@ -284,7 +291,10 @@ std::pair<BezierPatch, BezierPatch> BezierPatch::split(double t, bool alongU) co
       }
     }
   }
-  L.err_ = R.err_ = splitErrorBound(degree, err_, rational, maxAbsCoordinate(), wMax, wMin);
+  const SplitErrors e = splitErrorBound(degree, errH_, errW_, rational, maxAbsCoordinate(), wMax, wMin);
+  L.errH_ = R.errH_ = e.homogeneous;
+  L.errW_ = R.errW_ = e.weight;
+  L.err_ = R.err_ = e.projected;
   return {std::move(L), std::move(R)};
 }
 

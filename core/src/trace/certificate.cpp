@@ -52,43 +52,39 @@ bool clipSegment(const Param4& p, const Param4& q, const Param4& lo, const Param
 
 CrossingSet tracedCrossings(const std::vector<TracedCurve>& curves, const Param4& lo, const Param4& hi) {
   CrossingSet out;
+  const double same = 1e-12 * std::max(maxAbsDiff(lo, hi), 1e-300);
   for (std::size_t ci = 0; ci < curves.size(); ++ci) {
     const auto& q = curves[ci].q;
     const std::size_t n = q.size();
     if (n == 0) continue;
-    if (!curves[ci].closed) {
-      for (const Param4* e : {&q.front(), &q.back()}) {
-        if (!insideClosed(*e, lo, hi)) continue;
-        if (onBoundary(*e, lo, hi)) out.crossings.push_back({*e, ci, {}});
-        else out.interiorEnd = true;
-      }
-      if (n == 1) continue;
-    }
+    // Crossings in polyline order; two consecutive ones at the same point (an entry followed by
+    // an exit: the polyline touches the box at a point, e.g. a vertex on a face, or an end on the
+    // boundary whose next chord leaves at once) are one crossing, as the certified roots count
+    // such a touching point once.
+    std::vector<Crossing> mine;
+    const auto push = [&](const Param4& x, const Param4& ext) {
+      if (!mine.empty() && maxAbsDiff(mine.back().q, x) <= same) return;
+      mine.push_back({x, ci, ext});
+    };
+    const auto end = [&](const Param4& e) {
+      if (!insideClosed(e, lo, hi)) return;
+      if (onBoundary(e, lo, hi)) push(e, {});
+      else out.interiorEnd = true;
+    };
+    if (!curves[ci].closed) end(q.front());
     const std::size_t segs = curves[ci].closed ? n : n - 1;
-    // An entry immediately followed by an exit at the same point (the polyline touches the box
-    // at one point: a vertex on a face, or a chord through an edge) is one crossing, as the
-    // certified roots count such a touching point once.
-    bool lastWasEntry = false;
     for (std::size_t k = 0; k < segs; ++k) {
       const Param4& a = q[k];
       const Param4& b = q[(k + 1) % n];
       double t0, t1;
       if (!clipSegment(a, b, lo, hi, t0, t1)) continue;
       const Param4 ext = {std::fabs(b[0] - a[0]), std::fabs(b[1] - a[1]), std::fabs(b[2] - a[2]), std::fabs(b[3] - a[3])};
-      if (t0 > 0) {
-        out.crossings.push_back({lerp(a, b, t0), ci, ext});
-        lastWasEntry = true;
-      }
-      if (t1 < 1) {
-        const Param4 x = lerp(a, b, t1);
-        if (lastWasEntry && maxAbsDiff(out.crossings.back().q, x) <= 1e-12 * maxAbsDiff(lo, hi)) {
-          lastWasEntry = false;  // a touch: keep the entry as the single crossing
-          continue;
-        }
-        out.crossings.push_back({x, ci, ext});
-        lastWasEntry = false;
-      }
+      if (t0 > 0) push(lerp(a, b, t0), ext);
+      if (t1 < 1) push(lerp(a, b, t1), ext);
     }
+    if (!curves[ci].closed && n > 1) end(q.back());
+    if (curves[ci].closed && mine.size() > 1 && maxAbsDiff(mine.front().q, mine.back().q) <= same) mine.pop_back();
+    out.crossings.insert(out.crossings.end(), mine.begin(), mine.end());
   }
   return out;
 }

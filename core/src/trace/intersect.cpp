@@ -28,13 +28,18 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <atomic>
 #include <deque>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 
 #include "trace/certificate.hpp"
 #include "zonotrace/certify/boundary_roots.hpp"
 #include "zonotrace/enclose/enclosure.hpp"
+#include "zonotrace/patch/case_file.hpp"
 #include "zonotrace/trace/link.hpp"
 #include "zonotrace/trace/overlap.hpp"
 #include "zonotrace/trace/shared_boundary.hpp"
@@ -642,7 +647,14 @@ IntersectionResult intersect(const BezierPatch& a, const BezierPatch& b, const I
   if (!std::isfinite(options.tolerance) || !(options.tolerance > 0))
     throw std::invalid_argument("tolerance must be a finite number > 0 (got " + std::to_string(options.tolerance) + ")");
   Tracer t(a, b, options);
-  return t.run();
+  IntersectionResult r = t.run();
+  if (const char* dir = std::getenv("ZT_DEBUG_DUMP"); dir && r.status != ResultStatus::Complete) {
+    static std::atomic<int> n{0};
+    nlohmann::json j = {{"name", "dump"}, {"tolerance", options.tolerance}, {"a", patchToJson(a)}, {"b", patchToJson(b)},
+                        {"expect", {{"closed_loops", 0}, {"open_curves", 0}, {"isolated_points", 0}, {"overlap", false}}}};
+    std::ofstream(std::string(dir) + "/pair" + std::to_string(n++) + ".json") << j.dump();
+  }
+  return r;
 }
 
 }  // namespace zonotrace

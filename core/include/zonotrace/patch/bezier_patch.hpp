@@ -102,7 +102,9 @@ class BezierPatch {
   int p_ = 0, q_ = 0;
   std::vector<Vec3> pts_;
   std::vector<double> w_;
-  double err_ = 0.0;
+  double err_ = 0.0;   // projected control points (what enclosures use)
+  double errH_ = 0.0;  // homogeneous coefficients w·P (absolute), propagated split to split
+  double errW_ = 0.0;  // weights (absolute)
   friend class BezierPatchAccess;
 };
 
