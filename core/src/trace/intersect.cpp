@@ -57,6 +57,8 @@ constexpr int kVerifyRounds = 4;                   // final verification passes
 // A leaf a tangential curve passes is refined only while its possible-intersection box is at most
 // this many tolerances across (a few levels from the spatial cover); beyond, it is reported.
 constexpr double kTangentialZoneCap = 64;
+// Curves within this many tolerances of a longer one are the same curve (dropRedundantCurves).
+constexpr double kRedundant = 1e-2;
 
 // Parameter margin per coordinate (u,v,s,t) equivalent to the chords' 3D error (≤ tol/2, plus
 // the corrector's tol/100): 3D error / smallest parameter speed sampled on a 9×9 grid. Used only
@@ -292,7 +294,39 @@ class Tracer {
     coverDirty = true;
   }
 
+  // A curve every vertex of which lies within kRedundant·tol of the longer curves kept (a branch
+  // traced from another parameter of a collapsed edge, a zero-length piece at a pole) is the same
+  // curve: dropped. The spatial cover certifies within (1 − 2 kRedundant)·tol, so every true point
+  // stays within tol of what is written.
+  void dropRedundantCurves() {
+    std::vector<std::size_t> order(curves.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::vector<double> length(curves.size(), 0);
+    std::vector<std::vector<Vec3>> lines(curves.size());
+    for (std::size_t i = 0; i < curves.size(); ++i) {
+      lines[i] = polyline3(curves[i]);
+      for (std::size_t k = 1; k < lines[i].size(); ++k) length[i] += norm(lines[i][k] - lines[i][k - 1]);
+    }
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return length[x] > length[y]; });
+    SpatialCover kept;
+    std::vector<std::vector<Vec3>> keptLines;
+    std::vector<bool> keptClosed;
+    std::vector<TracedCurve> out;
+    for (std::size_t i : order) {
+      bool redundant = !keptLines.empty();
+      for (const Vec3& x : lines[i]) redundant = redundant && kept.distance(x) <= kRedundant * opt.tolerance;
+      if (redundant) continue;
+      keptLines.push_back(lines[i]);
+      keptClosed.push_back(curves[i].closed);
+      kept.setPolylines(keptLines, keptClosed);
+      out.push_back(std::move(curves[i]));
+    }
+    curves = std::move(out);
+    coverDirty = true;
+  }
+
   void finish() {
+    dropRedundantCurves();
     for (const auto& c : curves) res.curves.push_back(toResultCurve(A, B, c));
     // A touching point on a traced curve is part of that curve, not an isolated point.
     refreshCover();
@@ -334,7 +368,7 @@ class Tracer {
     if (insideOverlap(p)) return true;
     const auto [ea, eb] = enclosures(p);
     refreshCover();
-    return cover.covers(ea, eb, opt.tolerance);
+    return cover.covers(ea, eb, (1 - 2 * kRedundant) * opt.tolerance);
   }
 
   Param4 matchRadius(const BoxPair& p) const {
