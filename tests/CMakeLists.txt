@@ -29,7 +29,13 @@ foreach(folder ${ZT_TEST_FOLDERS})
     if(folder STREQUAL "cli")
       add_dependencies(zt_test_${folder} zonotrace)   # runs the built command line
     endif()
-    gtest_discover_tests(zt_test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+    # The seeded property test runs 1000 pairs in the release build; under the sanitizers
+    # (about 10x slower) a shorter run of the same generators.
+    set(_zt_env "ZT_PROPERTY_COUNT=1000")
+    if(ZT_SANITIZE)
+      set(_zt_env "ZT_PROPERTY_COUNT=120")
+    endif()
+    gtest_discover_tests(zt_test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ENVIRONMENT "${_zt_env}")
   endif()
 endforeach()
 

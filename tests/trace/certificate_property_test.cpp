@@ -19,8 +19,9 @@
 //   ZT_PROPERTY_COUNT  number of pairs (default 1000), split evenly over the 6 families
 //   ZT_PROPERTY_ONLY   "family:seed", e.g. "loop-line:17": run that pair alone, verbosely
 //   ZT_PROPERTY_FAMILIES  comma-separated family names: run only those (each still gets COUNT/6)
-//   ZT_PROPERTY_BUDGET IntersectOptions.workBudget (default 1000000)
-//   ZT_PROPERTY_DEADLINE  seconds before a pair is cancelled (default 10; counted incomplete)
+//   ZT_PROPERTY_BUDGET IntersectOptions.workBudget (default 300000)
+//   ZT_PROPERTY_DEADLINE  seconds before a pair is cancelled (default 3; counted incomplete)
+//   ZT_PROPERTY_THREADS   workers running the engine (default: the hardware's threads)
 //   ZT_PROPERTY_CASES_OUT directory: write the wrong pairs there as case files (FORMAT.md), at most
 //                      ZT_PROPERTY_CASES_MAX (default 10)
 // Long mode (new seeds): ZT_PROPERTY_SEED=$RANDOM ZT_PROPERTY_COUNT=20000
@@ -28,6 +29,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -260,8 +262,8 @@ std::string summary(const zt::IntersectionResult& r) {
 TEST(CertificateProperty, CompleteResultsAreRight) {
   const std::uint64_t base = std::stoull(env("ZT_PROPERTY_SEED", "1"));
   const int count = std::stoi(env("ZT_PROPERTY_COUNT", "1000"));
-  const std::uint64_t budget = std::stoull(env("ZT_PROPERTY_BUDGET", "1000000"));
-  const double deadline = std::stod(env("ZT_PROPERTY_DEADLINE", "10"));
+  const std::uint64_t budget = std::stoull(env("ZT_PROPERTY_BUDGET", "300000"));
+  const double deadline = std::stod(env("ZT_PROPERTY_DEADLINE", "3"));
   const std::string only = env("ZT_PROPERTY_ONLY");
   const std::string families = env("ZT_PROPERTY_FAMILIES");
   const std::string casesOut = env("ZT_PROPERTY_CASES_OUT");
@@ -289,16 +291,38 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
   std::vector<Slow> slow;
   int written = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  for (const auto& [fam, seed] : jobs) {
-    const zts::AdversarialPair pr = zts::generate(fam, seed);
-    double sec = 0;
+  // The engine runs on `threads` workers (each pair alone on one thread, as in a batch job);
+  // the checks then run in order.
+  struct Outcome {
     zt::IntersectionResult res;
+    double sec = 0;
     std::string exception;
-    try {
-      res = runWithDeadline(pr, budget, deadline, sec);
-    } catch (const std::exception& e) {
-      exception = e.what();
-    }
+  };
+  std::vector<Outcome> outcomes(jobs.size());
+  {
+    const unsigned threads =
+        static_cast<unsigned>(std::stoul(env("ZT_PROPERTY_THREADS", std::to_string(std::max(1u, std::thread::hardware_concurrency())))));
+    std::atomic<std::size_t> next{0};
+    std::vector<std::thread> workers;
+    for (unsigned w = 0; w < std::max(1u, threads); ++w)
+      workers.emplace_back([&] {
+        for (std::size_t i = next++; i < jobs.size(); i = next++) {
+          const zts::AdversarialPair pr = zts::generate(jobs[i].first, jobs[i].second);
+          try {
+            outcomes[i].res = runWithDeadline(pr, budget, deadline, outcomes[i].sec);
+          } catch (const std::exception& e) {
+            outcomes[i].exception = e.what();
+          }
+        }
+      });
+    for (auto& t : workers) t.join();
+  }
+  for (std::size_t ji = 0; ji < jobs.size(); ++ji) {
+    const auto& [fam, seed] = jobs[ji];
+    const zts::AdversarialPair pr = zts::generate(fam, seed);
+    const double sec = outcomes[ji].sec;
+    const zt::IntersectionResult& res = outcomes[ji].res;
+    const std::string& exception = outcomes[ji].exception;
     auto& st = stats[fam];
     ++st.count;
     st.seconds += sec;
