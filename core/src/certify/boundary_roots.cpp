@@ -235,6 +235,9 @@ BoundaryRootResult BoundaryRootFinder::find(const BoxPair& pair, const BoundaryR
         if (y[i].width() > y[w].width()) w = i;
       if (y[w].width() <= kMinRelativeWidth * faceWidth) {
         res.why = "a boundary crossing could not be isolated (tangent to a face, or a curve inside it)";
+        res.hasUndecided = true;
+        res.undecided[static_cast<std::size_t>(k)] = value;
+        for (int i = 0; i < 3; ++i) res.undecided[static_cast<std::size_t>(free[i])] = y[static_cast<std::size_t>(i)].mid();
         return res;
       }
       const double mid = y[w].mid();

@@ -31,6 +31,7 @@
 #include <atomic>
 #include <deque>
 #include <fstream>
+#include <limits>
 
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -100,6 +101,7 @@ struct LeafRecord {
   bool byRoots = false;                         // explained by the crossing count (else spatially)
   std::vector<certify::BoundaryRoot> roots;     // cached certified roots
   bool rootsDone = false;
+  std::array<bool, 8> skipFaces{};              // faces carrying a traced curve (not searched)
   bool seeded = false;                          // the centre seed was tried
   std::size_t origin = 0;                       // the first-level leaf it descends from
 };
@@ -381,14 +383,35 @@ class Tracer {
   // Roots of the leaf's boundary, computed once per leaf (the geometry does not change).
   bool leafRoots(LeafRecord& L, std::string& why) {
     if (L.rootsDone) return true;
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      Param4 seed{};
+      if (rootsOnce(L, why, seed)) return true;
+      // An undecided face box is usually a curve lying in the face (an iso-line at a split
+      // parameter): trace it from there; the face then carries a traced curve and is skipped.
+      const std::size_t before = curves.size();
+      if (std::isnan(seed[0])) return false;
+      const NewtonResult nr = refineSeed(A, B, seed);
+      if (!(nr.residualF <= 1e-2 * opt.tolerance) || liesOnCurves(A, B, curves, nr.q, opt.tolerance, 1e-6)) return false;
+      const PairEval e = evaluatePair(A, B, nr.q);
+      if (e.sigma >= kSigmaSeed) addCurve(traceBranch(ctx, nr.q, e.tangent, MarchMode::Transversal));
+      else singularSeed(nr.q, nullptr);
+      if (curves.size() == before) return false;
+    }
+    return false;
+  }
+
+  bool rootsOnce(LeafRecord& L, std::string& why, Param4& seed) {
+    seed[0] = std::numeric_limits<double>::quiet_NaN();
     certify::BoundaryRootOptions ro;
     ro.workBudget = std::min<std::uint64_t>(remaining(), 40000);
     ro.skipFaces = facesCarryingCurves(curves, lowCorner(L.pair), highCorner(L.pair));
+    L.skipFaces = ro.skipFaces;
     const certify::BoundaryRootResult rr = roots.find(L.pair, ro);
     spent += rr.work;
     res.stats.boxPairsTested += rr.work;
     if (!rr.certified) {
       why = rr.why;
+      if (rr.hasUndecided) seed = rr.undecided;
       return false;
     }
     L.roots = rr.roots;
@@ -397,7 +420,14 @@ class Tracer {
   }
 
   bool crossingsMatch(const LeafRecord& L, std::vector<std::size_t>& unmatched) const {
-    const CrossingSet cs = tracedCrossings(curves, lowCorner(L.pair), highCorner(L.pair));
+    // A face that carries a traced curve is moved out by the tracer's edge snap: the polyline
+    // runs in it up to rounding and must not count as crossing it back and forth.
+    Param4 lo = lowCorner(L.pair), hi = highCorner(L.pair);
+    for (std::size_t k = 0; k < 4; ++k) {
+      if (L.skipFaces[2 * k]) lo[k] -= kEdgeSnap;
+      if (L.skipFaces[2 * k + 1]) hi[k] += kEdgeSnap;
+    }
+    const CrossingSet cs = tracedCrossings(curves, lo, hi);
     if (cs.interiorEnd) return false;
     const Param4 radius = matchRadius(L.pair);
     if (!matchCrossings(L.roots, cs.crossings, radius, unmatched)) return false;

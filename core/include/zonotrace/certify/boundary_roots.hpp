@@ -52,6 +52,10 @@ struct BoundaryRootResult {
   bool certified = false;
   std::vector<BoundaryRoot> roots;  ///< merged across faces
   std::string why;                  ///< when not certified
+  /// When not certified because a face sub-box stayed undecided: its centre (u,v,s,t), a good
+  /// seed (often a curve lying in the face, e.g. along an iso-line at a split parameter).
+  std::array<double, 4> undecided{};
+  bool hasUndecided = false;
   std::uint64_t work = 0;           ///< Krawczyk evaluations spent
 };
 
