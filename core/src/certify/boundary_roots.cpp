@@ -15,6 +15,9 @@ using Box3 = std::array<Interval, 3>;
 constexpr double kMinRelativeWidth = 1e-12;
 // Krawczyk iterations used to tighten an isolated root's box.
 constexpr int kTightenSteps = 3;
+// Boxes below this fraction of the face width that Krawczyk leaves undecided are tried inflated
+// (a root on their boundary); larger ones are bisected first.
+constexpr double kInflateBelow = 1.0 / 64;
 
 bool invert3(const double m[3][3], double out[3][3]) {
   const double c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1];
@@ -144,6 +147,12 @@ BoundaryRootResult BoundaryRootFinder::find(const BoxPair& pair, const BoundaryR
     // coordinate) prunes what the zonotope enclosures separate; Krawczyk decides the rest.
     std::vector<Box3> stack;
     {
+      // Most faces are far from the curve: one test of the whole face settles them.
+      Box3 kb;
+      ++res.work;
+      if (impl_->krawczyk(k, value, free, faceBox, kb) == Verdict::Excluded) continue;
+    }
+    {
       BoxPair facePair = pair;
       double* bound[4] = {&facePair.a.u0, &facePair.a.v0, &facePair.b.u0, &facePair.b.v0};
       double* boundHi[4] = {&facePair.a.u1, &facePair.a.v1, &facePair.b.u1, &facePair.b.v1};
@@ -196,7 +205,9 @@ BoundaryRootResult BoundaryRootFinder::find(const BoxPair& pair, const BoundaryR
       Verdict v = impl_->krawczyk(k, value, free, y, kb);
       if (v == Verdict::Excluded) continue;
       Box3 uniqueBox = y;
-      if (v == Verdict::Undecided) {
+      double yWidth = 0;
+      for (std::size_t i = 0; i < 3; ++i) yWidth = std::max(yWidth, y[i].width());
+      if (v == Verdict::Undecided && yWidth <= kInflateBelow * faceWidth) {
         // A root on the boundary of y (a bisection plane or the face's edge) is never interior:
         // try y inflated by a quarter of its width on every side.
         Box3 big;

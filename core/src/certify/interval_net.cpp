@@ -1,5 +1,6 @@
 #include "certify/interval_net.hpp"
 
+#include <algorithm>
 #include <cfenv>
 
 namespace zonotrace::certify {
@@ -80,8 +81,26 @@ void bernsteinUnit(int n, double a, double b, Range* out) {
   }
 }
 
+// Products and sums of ranges with any signs (upward rounding in effect).
+inline Range mulR(const Range& x, const Range& y) {
+  const double p[4] = {x.lo * y.lo, x.lo * y.hi, x.hi * y.lo, x.hi * y.hi};
+  const double q[4] = {mulDown(x.lo, y.lo), mulDown(x.lo, y.hi), mulDown(x.hi, y.lo), mulDown(x.hi, y.hi)};
+  return {std::min({q[0], q[1], q[2], q[3]}), std::max({p[0], p[1], p[2], p[3]})};
+}
+
+// B_i^n(U) for any U = [a,b]: C(n,i) · U^i · (1 − U)^(n−i) in range arithmetic.
+void bernsteinAny(int n, double a, double b, Range* out) {
+  const Range u{a, b}, w{-((-1.0) + b), 1.0 - a};
+  for (int i = 0; i <= n; ++i) {
+    Range r{binomial(n, i), binomial(n, i)};
+    for (int k = 0; k < i; ++k) r = mulR(r, u);
+    for (int k = i; k < n; ++k) r = mulR(r, w);
+    out[i] = r;
+  }
+}
+
 // acc += h · b with b ≥ 0.
-inline void accumulate(Range& acc, const Interval& h, const Range& b) {
+inline void accumulateNonneg(Range& acc, const Interval& h, const Range& b) {
   const double lo = h.lo() >= 0 ? mulDown(h.lo(), b.lo) : mulDown(h.lo(), b.hi);
   const double hi = h.hi() >= 0 ? h.hi() * b.hi : h.hi() * b.lo;
   acc.lo = addDown(acc.lo, lo);
@@ -91,16 +110,30 @@ inline void accumulate(Range& acc, const Interval& h, const Range& b) {
 }  // namespace
 
 HomogeneousJet IntervalNet::evaluate(const Interval& u, const Interval& v) const {
-  if (u.lo() >= 0 && u.hi() <= 1 && v.lo() >= 0 && v.hi() <= 1) {
+  if (u.isBounded() && v.isBounded() && !u.isEmpty() && !v.isEmpty()) {
+    // Inside [0,1]² every Bernstein value is ≥ 0 (cheaper products); outside, general ranges.
+    const bool unit = u.lo() >= 0 && u.hi() <= 1 && v.lo() >= 0 && v.hi() <= 1;
     Range bu[kMaxDegree + 1], bv[kMaxDegree + 1], bu1[kMaxDegree + 1], bv1[kMaxDegree + 1];
     Range h[4] = {}, hu[4] = {}, hv[4] = {};
     {
       UpwardRounding up;
-      bernsteinUnit(p_, u.lo(), u.hi(), bu);
-      bernsteinUnit(q_, v.lo(), v.hi(), bv);
-      bernsteinUnit(p_ - 1, u.lo(), u.hi(), bu1);
-      bernsteinUnit(q_ - 1, v.lo(), v.hi(), bv1);
-      const auto prod = [](const Range& x, const Range& y) { return Range{mulDown(x.lo, y.lo), x.hi * y.hi}; };
+      const auto basis = unit ? bernsteinUnit : bernsteinAny;
+      basis(p_, u.lo(), u.hi(), bu);
+      basis(q_, v.lo(), v.hi(), bv);
+      basis(p_ - 1, u.lo(), u.hi(), bu1);
+      basis(q_ - 1, v.lo(), v.hi(), bv1);
+      const auto prod = [unit](const Range& x, const Range& y) {
+        return unit ? Range{mulDown(x.lo, y.lo), x.hi * y.hi} : mulR(x, y);
+      };
+      const auto accumulate = [unit](Range& acc, const Interval& hv_, const Range& b) {
+        if (unit) {
+          accumulateNonneg(acc, hv_, b);
+          return;
+        }
+        const Range t = mulR({hv_.lo(), hv_.hi()}, b);
+        acc.lo = addDown(acc.lo, t.lo);
+        acc.hi = acc.hi + t.hi;
+      };
       for (int i = 0; i <= p_; ++i)
         for (int j = 0; j <= q_; ++j) {
           const Range b = prod(bu[i], bv[j]);

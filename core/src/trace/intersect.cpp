@@ -54,6 +54,9 @@ constexpr double kLeafSize = 1.0 / 32;
 constexpr double kMinLeaf = 1.0 / (1ull << 40);  // parameter width below which a leaf is reported
 constexpr double kSigmaSeed = 1e-5;               // seeds with a smaller angle go to singular handling
 constexpr int kRootRounds = 3;                     // seed-and-rematch rounds per Regular leaf
+// Krawczyk evaluations one leaf may spend on its boundary before it is refined instead (new
+// faces are usually easier than grinding a near-tangent crossing down).
+constexpr std::uint64_t kRootWorkPerLeaf = 3000;
 constexpr int kVerifyRounds = 4;                   // final verification passes
 // A leaf a tangential curve passes is refined only while its possible-intersection box is at most
 // this many tolerances across (a few levels from the spatial cover); beyond, it is reported.
@@ -403,7 +406,7 @@ class Tracer {
   bool rootsOnce(LeafRecord& L, std::string& why, Param4& seed) {
     seed[0] = std::numeric_limits<double>::quiet_NaN();
     certify::BoundaryRootOptions ro;
-    ro.workBudget = std::min<std::uint64_t>(remaining(), 40000);
+    ro.workBudget = std::min<std::uint64_t>(remaining(), kRootWorkPerLeaf);
     ro.skipFaces = facesCarryingCurves(curves, lowCorner(L.pair), highCorner(L.pair));
     L.skipFaces = ro.skipFaces;
     const certify::BoundaryRootResult rr = roots.find(L.pair, ro);
