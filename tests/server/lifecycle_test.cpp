@@ -101,7 +101,8 @@ TEST(Lifecycle, RequestsRunInParallelUpToThreads) {
 TEST(Lifecycle, SigtermFinishesInFlightRefusesNewAndExitsZero) {
   ServerProcess server({"--threads", "1"});
   auto stub = server.stub();
-  const auto c = zonotrace::readCaseFile(casePath("egg-crate-ill-conditioned"));
+  // A request that takes about a second (two of them must finish inside the grace period).
+  const auto c = zonotrace::readCaseFile(casePath("egg-crate-loops"));
   ASSERT_TRUE([&] { v1::IntersectResponse r; return callIntersect(*stub, requestFromCase(c), &r).ok(); }());
   // Two in flight (one running, one queued), then SIGTERM.
   auto call = [&](std::string id) {

@@ -1,70 +1,93 @@
+// Normal cones by ball arithmetic with every bound rounded outward (arith/interval.hpp): the
+// proof is in normal_cone.hpp; here each quantity that enters it is an Interval or a ball whose
+// radius is an upper bound computed in outward-rounded arithmetic, so no widening constant is
+// needed.
 #include "zonotrace/enclose/normal_cone.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include "zonotrace/arith/interval.hpp"
 
 namespace zonotrace {
 namespace {
 
-constexpr double kWiden = 1e-9;
+using IVec = std::array<Interval, 3>;
 
 struct Ball {
   Vec3 c{};
-  double r = 0;
+  double r = 0;  // upper bound
 };
 struct Range {
   double c = 0, r = 0;
 };
 
-double norm(const Vec3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
-Vec3 cross(const Vec3& a, const Vec3& b) {
+Interval normI(const IVec& v) { return sqrt(sqr(v[0]) + sqr(v[1]) + sqr(v[2])); }
+IVec toI(const Vec3& v) { return {Interval(v[0]), Interval(v[1]), Interval(v[2])}; }
+IVec crossI(const IVec& a, const IVec& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
+double up(const Interval& x) { return x.hi(); }
 
-// Ball around the box centre of a set of vectors, widened.
+// Ball (centre: the box centre of the enclosures) holding n vectors given as interval vectors,
+// plus an absolute error `absErr` of every vector's exact value.
 template <class F>
-Ball ballOf(int n, F&& at, double absWiden) {
-  Vec3 lo = at(0), hi = lo;
-  for (int k = 1; k < n; ++k) {
-    const Vec3 x = at(k);
+Ball ballOf(int n, F&& at, double absErr) {
+  Vec3 lo{}, hi{};
+  for (std::size_t c = 0; c < 3; ++c) {
+    lo[c] = std::numeric_limits<double>::infinity();
+    hi[c] = -lo[c];
+  }
+  for (int k = 0; k < n; ++k) {
+    const IVec x = at(k);
     for (std::size_t c = 0; c < 3; ++c) {
-      lo[c] = std::min(lo[c], x[c]);
-      hi[c] = std::max(hi[c], x[c]);
+      lo[c] = std::min(lo[c], x[c].lo());
+      hi[c] = std::max(hi[c], x[c].hi());
     }
   }
   Ball b;
   for (std::size_t c = 0; c < 3; ++c) b.c[c] = 0.5 * (lo[c] + hi[c]);
-  double r2 = 0;
+  double r = 0;
   for (int k = 0; k < n; ++k) {
-    const Vec3 x = at(k);
-    double s = 0;
-    for (std::size_t c = 0; c < 3; ++c) s += (x[c] - b.c[c]) * (x[c] - b.c[c]);
-    r2 = std::max(r2, s);
+    const IVec x = at(k);
+    const IVec d = {x[0] - Interval(b.c[0]), x[1] - Interval(b.c[1]), x[2] - Interval(b.c[2])};
+    r = std::max(r, up(normI(d)));
   }
-  b.r = std::sqrt(r2) * (1 + kWiden) + kWiden * norm(b.c) + absWiden;
+  b.r = up(Interval(r) + Interval(absErr));
   return b;
 }
 
 template <class F>
-Range rangeOf(int n, F&& at) {
-  double lo = at(0), hi = lo;
-  for (int k = 1; k < n; ++k) {
-    lo = std::min(lo, at(k));
-    hi = std::max(hi, at(k));
+Range rangeOf(int n, F&& at, double absErr) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (int k = 0; k < n; ++k) {
+    const Interval x = at(k);
+    lo = std::min(lo, x.lo());
+    hi = std::max(hi, x.hi());
   }
   Range r;
   r.c = 0.5 * (lo + hi);
-  r.r = (0.5 * (hi - lo)) * (1 + kWiden) + kWiden * std::fabs(r.c);
+  r.r = up(Interval(std::max(hi - r.c, r.c - lo)) * Interval(1.0 + 2 * std::numeric_limits<double>::epsilon()) +
+           Interval(absErr));
   return r;
 }
 
-// Ball of w·Xd − wd·X.
+// Ball of w·Xd − wd·X from balls/ranges of its factors.
 Ball combine(const Range& w, const Ball& Xd, const Range& wd, const Ball& X) {
+  IVec c;
+  for (std::size_t k = 0; k < 3; ++k) c[k] = Interval(w.c) * Interval(Xd.c[k]) - Interval(wd.c) * Interval(X.c[k]);
   Ball out;
-  for (std::size_t c = 0; c < 3; ++c) out.c[c] = w.c * Xd.c[c] - wd.c * X.c[c];
-  const double r = std::fabs(w.c) * Xd.r + w.r * (norm(Xd.c) + Xd.r) + std::fabs(wd.c) * X.r +
-                   wd.r * (norm(X.c) + X.r);
-  out.r = r * (1 + kWiden) + kWiden * norm(out.c);
+  double centreErr = 0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    out.c[k] = c[k].mid();
+    centreErr = std::max(centreErr, std::max(c[k].hi() - out.c[k], out.c[k] - c[k].lo()));
+  }
+  const Interval nXd = normI(toI(Xd.c)), nX = normI(toI(X.c));
+  const Interval r = Interval(std::fabs(w.c)) * Interval(Xd.r) + Interval(w.r) * (nXd + Interval(Xd.r)) +
+                     Interval(std::fabs(wd.c)) * Interval(X.r) + Interval(wd.r) * (nX + Interval(X.r)) +
+                     Interval(std::sqrt(3.0)) * Interval(centreErr) * Interval(1.0 + 1e-15);
+  out.r = up(r);
   return out;
 }
 
@@ -73,53 +96,68 @@ Ball combine(const Range& w, const Ball& Xd, const Range& wd, const Ball& X) {
 NormalCone normalCone(const BezierPatch& P) {
   const int p = P.degreeU(), q = P.degreeV();
   const int rowLen = q + 1;
-  double wmax = 0;
-  for (int i = 0; i <= p; ++i)
-    for (int j = 0; j <= q; ++j) wmax = std::max(wmax, P.weight(i, j));
-  const double e = P.subdivisionErrorBound() * wmax * 4.0;
+  // Errors of the exact net (the restriction of the input patch) against the stored one, on the
+  // homogeneous coefficients X = w·P and on the weights. Forming w·P from the stored values
+  // rounds too: the Interval products below cover that.
+  const double eX = P.isRational() ? P.homogeneousErrorBound() : P.subdivisionErrorBound();
+  const double eW = P.weightErrorBound();
   auto X = [&](int i, int j) {
     const Vec3& Q = P.point(i, j);
-    const double w = P.weight(i, j);
-    return Vec3{w * Q[0], w * Q[1], w * Q[2]};
+    const Interval w(P.weight(i, j));
+    return IVec{w * Interval(Q[0]), w * Interval(Q[1]), w * Interval(Q[2])};
   };
-  auto diff = [](const Vec3& a, const Vec3& b, double s) {
-    return Vec3{s * (a[0] - b[0]), s * (a[1] - b[1]), s * (a[2] - b[2])};
+  auto diff = [](const IVec& a, const IVec& b, int s) {
+    return IVec{Interval(s) * (a[0] - b[0]), Interval(s) * (a[1] - b[1]), Interval(s) * (a[2] - b[2])};
   };
-  const Ball Xu = ballOf(p * rowLen, [&](int k) { return diff(X(k / rowLen + 1, k % rowLen), X(k / rowLen, k % rowLen), p); },
-                         p * e);
+  // Each coordinate of a net vector is off by ≤ eX, so the vector by ≤ √3·eX (rounded up).
+  const double vecX = up(Interval(std::sqrt(3.0)) * Interval(1.0 + 1e-15) * Interval(eX));
+  const Ball Xu = ballOf(
+      p * rowLen, [&](int k) { return diff(X(k / rowLen + 1, k % rowLen), X(k / rowLen, k % rowLen), p); },
+      up(Interval(2.0 * p) * Interval(vecX)));
   const Ball Xv = ballOf(
-      (p + 1) * q, [&](int k) { return diff(X(k / q, k % q + 1), X(k / q, k % q), q); }, q * e);
+      (p + 1) * q, [&](int k) { return diff(X(k / q, k % q + 1), X(k / q, k % q), q); }, up(Interval(2.0 * q) * Interval(vecX)));
   Ball Du = Xu, Dv = Xv;
   if (P.isRational()) {
-    const Ball Xb = ballOf((p + 1) * rowLen, [&](int k) { return X(k / rowLen, k % rowLen); }, e);
-    const Range w = rangeOf((p + 1) * rowLen, [&](int k) { return P.weight(k / rowLen, k % rowLen); });
-    const Range wu = rangeOf(p * rowLen, [&](int k) {
-      return p * (P.weight(k / rowLen + 1, k % rowLen) - P.weight(k / rowLen, k % rowLen));
-    });
-    const Range wv = rangeOf((p + 1) * q, [&](int k) { return q * (P.weight(k / q, k % q + 1) - P.weight(k / q, k % q)); });
+    const Ball Xb = ballOf((p + 1) * rowLen, [&](int k) { return X(k / rowLen, k % rowLen); }, vecX);
+    const auto W = [&](int i, int j) { return Interval(P.weight(i, j)); };
+    const Range w = rangeOf((p + 1) * rowLen, [&](int k) { return W(k / rowLen, k % rowLen); }, eW);
+    const Range wu = rangeOf(
+        p * rowLen, [&](int k) { return Interval(p) * (W(k / rowLen + 1, k % rowLen) - W(k / rowLen, k % rowLen)); },
+        up(Interval(2.0 * p) * Interval(eW)));
+    const Range wv = rangeOf(
+        (p + 1) * q, [&](int k) { return Interval(q) * (W(k / q, k % q + 1) - W(k / q, k % q)); },
+        up(Interval(2.0 * q) * Interval(eW)));
     Du = combine(w, Xu, wu, Xb);
     Dv = combine(w, Xv, wv, Xb);
   }
   NormalCone cone;
-  cone.axis = cross(Du.c, Dv.c);
-  const double rho = (Du.r * norm(Dv.c) + norm(Du.c) * Dv.r + Du.r * Dv.r) * (1 + kWiden);
-  const double n0 = norm(cone.axis);
-  if (!(n0 > 0) || !std::isfinite(n0) || !(rho < n0 * (1 - kWiden))) return cone;
-  cone.sinHalfAngle = rho / n0;
-  cone.valid = true;
+  const IVec axisI = crossI(toI(Du.c), toI(Dv.c));
+  for (std::size_t k = 0; k < 3; ++k) cone.axis[k] = axisI[k].mid();
+  double axisErr = 0;
+  for (std::size_t k = 0; k < 3; ++k) axisErr = std::max(axisErr, std::max(axisI[k].hi() - cone.axis[k], cone.axis[k] - axisI[k].lo()));
+  // |Du × Dv − c_u × c_v| ≤ r_u |c_v| + |c_u| r_v + r_u r_v, plus the rounding of the axis.
+  const Interval rho = Interval(Du.r) * normI(toI(Dv.c)) + normI(toI(Du.c)) * Interval(Dv.r) + Interval(Du.r) * Interval(Dv.r) +
+                       Interval(std::sqrt(3.0)) * Interval(1.0 + 1e-15) * Interval(axisErr);
+  const Interval n0 = normI(toI(cone.axis));
+  if (!(n0.lo() > 0) || !std::isfinite(n0.hi()) || !(rho.hi() < n0.lo())) return cone;
+  cone.sinHalfAngle = up(rho / Interval(n0.lo()));
+  cone.valid = cone.sinHalfAngle < 1;
   return cone;
 }
 
 bool conesSeparated(const NormalCone& a, const NormalCone& b) {
   if (!a.valid || !b.valid) return false;
-  const double na = norm(a.axis), nb = norm(b.axis);
-  const double cosG = std::min(1.0, std::fabs(a.axis[0] * b.axis[0] + a.axis[1] * b.axis[1] + a.axis[2] * b.axis[2]) /
-                                        (na * nb));
-  // angle between the lines via atan2 of |cross| and |dot| (accurate for small angles)
-  const double sinG = norm(cross(a.axis, b.axis)) / (na * nb);
-  const double gamma = std::atan2(sinG, cosG);
-  const double alpha = std::asin(std::min(1.0, a.sinHalfAngle)), beta = std::asin(std::min(1.0, b.sinHalfAngle));
-  return gamma > (alpha + beta) * (1 + 1e-9) + 1e-9;
+  // Angle between the axes as lines: a lower bound from outward-rounded |a×b| and |a·b|; the cone
+  // half-angles as upper bounds. libm's atan2 and asin are taken to be within 2 ulps.
+  const IVec ai = toI(a.axis), bi = toI(b.axis);
+  const Interval na = normI(ai), nb = normI(bi);
+  const Interval sinG = normI(crossI(ai, bi)) / (na * nb);
+  const Interval cosG = abs(ai[0] * bi[0] + ai[1] * bi[1] + ai[2] * bi[2]) / (na * nb);
+  constexpr double kLibm = 4 * std::numeric_limits<double>::epsilon();
+  const double gammaLo = std::atan2(std::max(0.0, sinG.lo()), std::min(1.0, cosG.hi())) * (1 - kLibm);
+  const double alpha = std::asin(std::min(1.0, a.sinHalfAngle)) * (1 + kLibm);
+  const double beta = std::asin(std::min(1.0, b.sinHalfAngle)) * (1 + kLibm);
+  return gammaLo > up(Interval(alpha) + Interval(beta));
 }
 
 }  // namespace zonotrace

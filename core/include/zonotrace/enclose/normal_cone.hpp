@@ -9,10 +9,12 @@
 // around its net's box centre of radius max distance to a net point. Ball arithmetic
 // ((c1+δ1)(c2+δ2) = c1 c2 + δ, |δ| <= |c1| r2 + r1 |c2| + r1 r2) then gives a ball
 // B(n0, ρ) ∋ D_u × D_v over the whole piece. If ρ < |n0| every normal of the piece makes
-// an angle <= asin(ρ/|n0|) with n0 (the cone). Rounding and the subdivision error of the net
-// are covered by a relative widening of every radius by 1e-9 of its ball's magnitude plus
-// 4·degree·subdivisionErrorBound()·max w (weights carried by subdivision are assumed to have
-// relative error < 1e-12, far below this widening).
+// an angle <= asin(ρ/|n0|) with n0 (the cone). Rounding: every vector, ball radius, centre
+// and product is computed in outward-rounded interval arithmetic (the computed centres are off
+// from the exact ones by at most their interval's radius, which is added to the ball's radius);
+// the net's own error against the exact restriction enters as BezierPatch's homogeneous and
+// weight error bounds. The separation test uses an outward-rounded lower bound of the angle
+// between the axes and upper bounds of the half-angles (libm's atan2/asin within 2 ulps).
 //
 // Two pieces whose cones, taken as lines (±n), are separated — the angle between the axes
 // exceeds the sum of the half-angles — are everywhere transversal (no tangency) and can

@@ -94,6 +94,10 @@ class BezierPatch {
   /// to the exact restriction of the original input patch (0 for an input patch; grows by
   /// subdivision). For rational patches it bounds the error of the projected points P_ij.
   double subdivisionErrorBound() const { return err_; }
+  /// The same bound for the homogeneous coefficients w·P_ij (absolute) and for the weights
+  /// (absolute; 0 for polynomial patches), which subdivision propagates.
+  double homogeneousErrorBound() const { return errH_; }
+  double weightErrorBound() const { return errW_; }
   /// Largest |coordinate| over the control points (projected points for rational patches).
   double maxAbsCoordinate() const;
 
