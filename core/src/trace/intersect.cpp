@@ -62,7 +62,7 @@ constexpr int kVerifyRounds = 4;                   // final verification passes
 // this many tolerances across (a few levels from the spatial cover); beyond, it is reported.
 constexpr double kTangentialZoneCap = 64;
 // Curves within this many tolerances of a longer one are the same curve (dropRedundantCurves).
-constexpr double kRedundant = 1e-2;
+constexpr double kRedundant = 0.1;
 
 // Parameter margin per coordinate (u,v,s,t) equivalent to the chords' 3D error (≤ tol/2, plus
 // the corrector's tol/100): 3D error / smallest parameter speed sampled on a 9×9 grid. Used only
@@ -299,10 +299,10 @@ class Tracer {
     coverDirty = true;
   }
 
-  // A curve every vertex of which lies within kRedundant·tol of the longer curves kept (a branch
-  // traced from another parameter of a collapsed edge, a zero-length piece at a pole) is the same
-  // curve: dropped. The spatial cover certifies within (1 − 2 kRedundant)·tol, so every true point
-  // stays within tol of what is written.
+  // A short piece lying within δ = kRedundant·tol of the longer curves kept (a piece marched
+  // along a collapsed edge at a pole or apex) is part of them: dropped. The spatial cover
+  // certifies within (1 − 2 kRedundant)·tol, so every true point stays within tol of what is
+  // written. (Whole duplicate branches never enter: addCurve rejects them before they count.)
   void dropRedundantCurves() {
     std::vector<std::size_t> order(curves.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -317,9 +317,13 @@ class Tracer {
     std::vector<std::vector<Vec3>> keptLines;
     std::vector<bool> keptClosed;
     std::vector<TracedCurve> out;
+    const double delta = kRedundant * opt.tolerance;
     for (std::size_t i : order) {
+      // Every vertex within δ of the kept curves and every chord shorter than δ: every point of
+      // the curve is within 1.5 δ of them.
       bool redundant = !keptLines.empty();
-      for (const Vec3& x : lines[i]) redundant = redundant && kept.distance(x) <= kRedundant * opt.tolerance;
+      for (const Vec3& x : lines[i]) redundant = redundant && kept.distance(x) <= delta;
+      for (std::size_t k = 1; k < lines[i].size() && redundant; ++k) redundant = norm(lines[i][k] - lines[i][k - 1]) <= delta;
       if (redundant) continue;
       keptLines.push_back(lines[i]);
       keptClosed.push_back(curves[i].closed);
