@@ -61,6 +61,9 @@ IntersectionResult resultFromJson(const nlohmann::json& j) {
     r.isolatedPoints.push_back({p.at("point").get<Point3>(), p.at("uv_a").get<Point2>(), p.at("st_b").get<Point2>()});
   for (const auto& o : j.value("overlaps", nlohmann::json::array()))
     r.overlaps.push_back({o.at("uv_a").get<std::vector<Point2>>(), o.at("st_b").get<std::vector<Point2>>()});
+  for (const auto& u : j.value("unresolved", nlohmann::json::array()))
+    r.unresolved.push_back({u.at("a").get<std::array<double, 4>>(), u.at("b").get<std::array<double, 4>>(),
+                            u.value("reason", std::string())});
   if (j.contains("stats")) {
     const auto& s = j["stats"];
     r.stats.boxPairsTested = s.value("box_pairs_tested", std::uint64_t{0});

@@ -89,9 +89,12 @@ CrossingSet tracedCrossings(const std::vector<TracedCurve>& curves, const Param4
   return out;
 }
 
-std::array<bool, 8> facesCarryingCurves(const std::vector<TracedCurve>& curves, const Param4& lo, const Param4& hi) {
+std::array<bool, 8> facesCarryingCurves(const std::vector<TracedCurve>& curves, const Param4& lo, const Param4& hi,
+                                        std::vector<std::size_t>* carriers) {
   std::array<bool, 8> faces{};
-  for (const auto& c : curves) {
+  for (std::size_t ci = 0; ci < curves.size(); ++ci) {
+    const auto& c = curves[ci];
+    const std::array<bool, 8> before = faces;
     const std::size_t n = c.q.size();
     for (std::size_t k = 0; k + 1 < n; ++k) {
       const Param4& a = c.q[k];
@@ -103,6 +106,7 @@ std::array<bool, 8> facesCarryingCurves(const std::vector<TracedCurve>& curves, 
         if (std::fabs(a[i] - hi[i]) <= e && std::fabs(b[i] - hi[i]) <= e) faces[2 * i + 1] = true;
       }
     }
+    if (carriers != nullptr && faces != before) carriers->push_back(ci);
   }
   return faces;
 }

@@ -46,7 +46,9 @@ CrossingSet tracedCrossings(const std::vector<TracedCurve>& curves, const Param4
 
 /// Faces of the box (certify::FaceIndex order) in which a traced curve runs: two consecutive
 /// vertices inside the closed box with that coordinate at the face's bound.
-std::array<bool, 8> facesCarryingCurves(const std::vector<TracedCurve>& curves, const Param4& lo, const Param4& hi);
+/// `carriers` (if given) receives the indices of those curves.
+std::array<bool, 8> facesCarryingCurves(const std::vector<TracedCurve>& curves, const Param4& lo, const Param4& hi,
+                                        std::vector<std::size_t>* carriers = nullptr);
 
 /// Maximum one-to-one matching of roots and crossings, a root and a crossing being close when
 /// they are within `radius` + ¼ of the crossing's chord extent (per coordinate). Returns true if

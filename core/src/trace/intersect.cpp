@@ -105,6 +105,7 @@ struct LeafRecord {
   std::vector<certify::BoundaryRoot> roots;     // cached certified roots
   bool rootsDone = false;
   std::array<bool, 8> skipFaces{};              // faces carrying a traced curve (not searched)
+  std::vector<std::size_t> carriers;            // the curves running in those faces
   bool seeded = false;                          // the centre seed was tried
   std::size_t origin = 0;                       // the first-level leaf it descends from
 };
@@ -411,7 +412,8 @@ class Tracer {
     seed[0] = std::numeric_limits<double>::quiet_NaN();
     certify::BoundaryRootOptions ro;
     ro.workBudget = std::min<std::uint64_t>(remaining(), kRootWorkPerLeaf);
-    ro.skipFaces = facesCarryingCurves(curves, lowCorner(L.pair), highCorner(L.pair));
+    L.carriers.clear();
+    ro.skipFaces = facesCarryingCurves(curves, lowCorner(L.pair), highCorner(L.pair), &L.carriers);
     L.skipFaces = ro.skipFaces;
     const certify::BoundaryRootResult rr = roots.find(L.pair, ro);
     spent += rr.work;
@@ -434,18 +436,27 @@ class Tracer {
       if (L.skipFaces[2 * k]) lo[k] -= kEdgeSnap;
       if (L.skipFaces[2 * k + 1]) hi[k] += kEdgeSnap;
     }
-    const CrossingSet cs = tracedCrossings(curves, lo, hi);
+    CrossingSet cs = tracedCrossings(curves, lo, hi);
     if (cs.interiorEnd) return false;
+    // A curve running in a face of the box (a shared boundary verified within tol/10) is a curve
+    // within tolerance, not necessarily an exact one: its crossings are not counted, and roots
+    // on it are excused below (a component lying within tol of it, locally).
+    const auto carried = [&](std::size_t ci) { return std::find(L.carriers.begin(), L.carriers.end(), ci) != L.carriers.end(); };
+    std::erase_if(cs.crossings, [&](const Crossing& c) { return carried(c.curve); });
     const Param4 radius = matchRadius(L.pair);
     if (!matchCrossings(L.roots, cs.crossings, radius, unmatched)) return false;
+    std::vector<TracedCurve> carriedCurves;
+    for (std::size_t ci : L.carriers) carriedCurves.push_back(curves[ci]);
     // A root within rounding of an edge of the box that no polyline crossing reaches is a curve
     // passing the edge (touching the box at a point, or cutting its corner by less than the
     // roots' width): it is excused when a traced curve passes it.
     std::vector<std::size_t> left;
     for (std::size_t r : unmatched) {
       const certify::BoundaryRoot& root = L.roots[r];
-      if (!(root.onEdge && liesOnCurves(A, B, curves, root.mid(), opt.tolerance, *std::max_element(radius.begin(), radius.end()))))
-        left.push_back(r);
+      const double slack = *std::max_element(radius.begin(), radius.end());
+      const bool excused = (root.onEdge && liesOnCurves(A, B, curves, root.mid(), opt.tolerance, slack)) ||
+                           (!carriedCurves.empty() && liesOnCurves(A, B, carriedCurves, root.mid(), opt.tolerance, slack));
+      if (!excused) left.push_back(r);
     }
     unmatched = std::move(left);
     return unmatched.empty();
