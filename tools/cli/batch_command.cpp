@@ -19,6 +19,7 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
     double tolerance = kDefaultTolerance;
     int threads = 0;
     std::uint64_t budget = 4'000'000;
+    double pairTimeLimit = 20;
     bool resume = false;
     std::vector<std::string> shards;
     std::string mergeOut;
@@ -48,6 +49,9 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
                 "twelve comma-separated numbers, 3x4 row-major [R|t] (x' = R x + t), applied to B "
                 "(with one model: B is a moved copy of A)");
   b->add_option("--budget", args->budget, "work budget per patch pair (box pairs)");
+  b->add_option("--pair-time-limit", args->pairTimeLimit,
+                "seconds per patch pair before it ends incomplete with reason 'time limit' (0: none; default 20)")
+      ->check(CLI::NonNegativeNumber);
   args->engine = "zonotrace";
   b->add_option("--engine", args->engine, "zonotrace (certified) | occt (OpenCASCADE GeomInt_IntSS reference)")
       ->check(CLI::IsMember({"zonotrace", "occt"}))
@@ -60,6 +64,7 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
       o.tolerance = args->tolerance;
       o.threads = args->threads;
       o.workBudget = args->budget;
+      o.pairTimeLimit = args->pairTimeLimit;
       o.progress = batch::parseProgressMode(args->progress);
       o.shard = batch::parseShard(args->shard);
       o.resume = args->resume;

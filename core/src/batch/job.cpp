@@ -191,6 +191,7 @@ int runJob(const JobOptions& o, std::ostream& err) {
   IntersectOptions io;
   io.tolerance = o.tolerance;
   io.workBudget = o.workBudget;
+  io.timeLimit = o.pairTimeLimit;
   CancellationToken cancel;
   io.cancel = &cancel;
 

@@ -225,10 +225,19 @@ class Tracer {
     }
   }
 
+  bool overTime() const {
+    return opt.timeLimit > 0 &&
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > opt.timeLimit;
+  }
+
   void drainQueue() {
     while (!queue.empty()) {
-      if ((opt.cancel != nullptr && opt.cancel->isCancelled()) || remaining() == 0) {
-        const char* why = remaining() == 0 ? "work budget exhausted" : "cancelled";
+      const bool late = overTime();
+      if ((opt.cancel != nullptr && opt.cancel->isCancelled()) || remaining() == 0 || late || outputFull) {
+        const char* why = outputFull        ? "output limit (too many curves or vertices)"
+                          : late            ? "time limit"
+                          : remaining() == 0 ? "work budget exhausted"
+                                             : "cancelled";
         incomplete(why);
         for (std::size_t i : queue) report(i, why);
         queue.clear();
@@ -283,7 +292,13 @@ class Tracer {
   }
 
   void addCurve(TracedCurve c) {
-    if (c.q.empty() || duplicates(c)) return;
+    if (c.q.empty() || outputFull || duplicates(c)) return;
+    vertexCount += c.q.size();
+    if (curves.size() + 1 > kMaxResultCurves || vertexCount > kMaxResultVertices) {
+      outputFull = true;
+      incomplete("output limit (too many curves or vertices)");
+      return;
+    }
     if (!c.complete) {
       incomplete(c.problem);
       const Param4& q = c.q.back();
@@ -709,6 +724,9 @@ class Tracer {
   Param4 margin;
   certify::BoundaryRootFinder roots;
   std::uint64_t spent = 0;
+  std::size_t vertexCount = 0;
+  bool outputFull = false;
+  std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   std::size_t currentOrigin = kNone;  // while refining: the refined leaf's origin
   std::vector<char> reportedOrigins;
   double overlapScale = 0;

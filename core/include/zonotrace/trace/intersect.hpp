@@ -37,6 +37,7 @@
 //    not certified.
 //  - Patch regularity as used by the Regular test (normal cones; normal_cone.hpp, with its own
 //    rounding assumptions) and enclosure soundness (enclose/enclosure.hpp).
+#include <cstddef>
 #include <cstdint>
 
 #include "zonotrace/patch/bezier_patch.hpp"
@@ -52,8 +53,16 @@ struct IntersectOptions {
   /// Work units for the whole request: box pairs tested by every search and refinement plus
   /// Krawczyk evaluations. When it runs out the result is Incomplete with the undecided pairs.
   std::uint64_t workBudget = 4'000'000;
+  /// Wall-clock seconds for the request (0: no limit). Checked between leaves and searches; on
+  /// expiry the result is Incomplete ("time limit") with the undecided pairs listed.
+  double timeLimit = 0;
   const CancellationToken* cancel = nullptr;
 };
+
+/// Output limits: a result with more curves or vertices than these stops tracing and is
+/// Incomplete ("output limit"), so a pair can never grow its answer without bound.
+inline constexpr std::size_t kMaxResultCurves = 20'000;
+inline constexpr std::size_t kMaxResultVertices = 2'000'000;
 
 /// Throws std::invalid_argument for a non-positive or non-finite tolerance.
 IntersectionResult intersect(const BezierPatch& a, const BezierPatch& b, const IntersectOptions& options = {});
