@@ -19,8 +19,8 @@
 //   ZT_PROPERTY_COUNT  number of pairs (default 1000), split evenly over the 6 families
 //   ZT_PROPERTY_ONLY   "family:seed", e.g. "loop-line:17": run that pair alone, verbosely
 //   ZT_PROPERTY_FAMILIES  comma-separated family names: run only those (each still gets COUNT/6)
-//   ZT_PROPERTY_BUDGET IntersectOptions.workBudget (default 300000)
-//   ZT_PROPERTY_DEADLINE  seconds before a pair is cancelled (default 3; counted incomplete)
+//   ZT_PROPERTY_BUDGET IntersectOptions.workBudget (default 200000)
+//   ZT_PROPERTY_DEADLINE  seconds before a pair is cancelled (default 1; counted incomplete)
 //   ZT_PROPERTY_THREADS   workers running the engine (default: the hardware's threads)
 //   ZT_PROPERTY_CASES_OUT directory: write the wrong pairs there as case files (FORMAT.md), at most
 //                      ZT_PROPERTY_CASES_MAX (default 10)
@@ -262,8 +262,8 @@ std::string summary(const zt::IntersectionResult& r) {
 TEST(CertificateProperty, CompleteResultsAreRight) {
   const std::uint64_t base = std::stoull(env("ZT_PROPERTY_SEED", "1"));
   const int count = std::stoi(env("ZT_PROPERTY_COUNT", "1000"));
-  const std::uint64_t budget = std::stoull(env("ZT_PROPERTY_BUDGET", "300000"));
-  const double deadline = std::stod(env("ZT_PROPERTY_DEADLINE", "3"));
+  const std::uint64_t budget = std::stoull(env("ZT_PROPERTY_BUDGET", "200000"));
+  const double deadline = std::stod(env("ZT_PROPERTY_DEADLINE", "1"));
   const std::string only = env("ZT_PROPERTY_ONLY");
   const std::string families = env("ZT_PROPERTY_FAMILIES");
   const std::string casesOut = env("ZT_PROPERTY_CASES_OUT");

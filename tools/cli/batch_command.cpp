@@ -19,7 +19,7 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
     double tolerance = kDefaultTolerance;
     int threads = 0;
     std::uint64_t budget = 4'000'000;
-    double pairTimeLimit = 20;
+    double pairTimeLimit = 2;
     bool resume = false;
     std::vector<std::string> shards;
     std::string mergeOut;
@@ -50,7 +50,7 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
                 "(with one model: B is a moved copy of A)");
   b->add_option("--budget", args->budget, "work budget per patch pair (box pairs)");
   b->add_option("--pair-time-limit", args->pairTimeLimit,
-                "seconds per patch pair before it ends incomplete with reason 'time limit' (0: none; default 20)")
+                "seconds per patch pair before it ends incomplete with reason 'time limit' (0: none; default 2)")
       ->check(CLI::NonNegativeNumber);
   args->engine = "zonotrace";
   b->add_option("--engine", args->engine, "zonotrace (certified) | occt (OpenCASCADE GeomInt_IntSS reference)")

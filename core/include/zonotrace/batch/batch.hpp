@@ -77,7 +77,7 @@ struct JobOptions {
   std::optional<model::AffineMap> transformB;  ///< applied to B (or to the copy of A when B is A)
   double tolerance = kDefaultTolerance;
   std::uint64_t workBudget = 4'000'000;
-  double pairTimeLimit = 20;                  ///< seconds per patch pair (0: none); then incomplete
+  double pairTimeLimit = 2;                   ///< seconds per patch pair (0: none); then incomplete
   int threads = 0;                            ///< 0: hardware concurrency
   ProgressMode progress = ProgressMode::Auto;
   Shard shard;
