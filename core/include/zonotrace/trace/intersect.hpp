@@ -65,6 +65,8 @@ inline constexpr std::size_t kMaxResultCurves = 20'000;
 inline constexpr std::size_t kMaxResultVertices = 2'000'000;
 
 /// Throws std::invalid_argument for a non-positive or non-finite tolerance.
+/// Debugging aids (environment): ZT_DEBUG_CERT=1 prints every refined leaf and why to stderr;
+/// ZT_DEBUG_DUMP=DIR writes each incomplete pair as a case file DIR/pairN.json.
 IntersectionResult intersect(const BezierPatch& a, const BezierPatch& b, const IntersectOptions& options = {});
 
 }  // namespace zonotrace
