@@ -112,7 +112,9 @@ TEST(Lifecycle, SigtermFinishesInFlightRefusesNewAndExitsZero) {
   };
   auto f1 = std::async(std::launch::async, call, "inflight-1");
   auto f2 = std::async(std::launch::async, call, "inflight-2");
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  // Long enough for both calls to reach the server on a loaded machine, short against the
+  // request's ~1 s: one runs, one is queued when the signal comes.
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ::kill(server.pid(), SIGTERM);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   // A new call on a fresh channel is refused.
