@@ -3,7 +3,7 @@
 # tests/cases plus the scaling series (degree, tolerance, egg-crate loops).
 #   bench/run_peers.sh [BUILD_DIR] [extra bench_peers args, e.g. --min-time 1 --only cases]
 # Writes bench/peers/RESULTS.md (Markdown tables) and bench/peers/results.json (all rows).
-# Needs libocct-*-dev, libtbb-dev, libsisl-dev (see ../shared/STACK.md); without them only the
+# Needs libocct-*-dev, libtbb-dev, libsisl-dev (scripts/setup installs them); without them only the
 # zonotrace rows appear.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
