@@ -196,6 +196,59 @@ double support(const Enclosure& enc, const Vec3& e) {
   return h;
 }
 
+// The direction across the piece in which its zonotope is thinnest, approximately: the normal of
+// the two generators spanning the largest parallelogram (the tangent plane for a smooth piece).
+// Any direction would keep the bound below sound; this one makes it tight.
+Vec3 thinDirection(const Enclosure& enc) {
+  if (enc.kind != BounderKind::Zonotope || enc.zono.count < 2) return {0, 0, 0};
+  Vec3 best{0, 0, 0};
+  double area = 0;
+  for (int i = 0; i < enc.zono.count; ++i)
+    for (int j = i + 1; j < enc.zono.count; ++j) {
+      const Vec3 n = cross(enc.zono.gen[static_cast<std::size_t>(i)], enc.zono.gen[static_cast<std::size_t>(j)]);
+      const double a = norm(n);
+      if (a > area) {
+        area = a;
+        best = n;
+      }
+    }
+  return area > 0 ? (1.0 / area) * best : Vec3{0, 0, 0};
+}
+
+// Upper bound of e·x over P = Z_A ∩ Z_B. For any split e = d + (e − d), e·x = d·x + (e − d)·x, so
+//     h_P(e) <= h_A(d) + h_B(e − d)
+// (d = e and d = 0 give min(h_A(e), h_B(e))). Where the two pieces are thin slabs meeting at a
+// small angle, the minimum of the two supports is as wide as the pieces, while splitting e along
+// their thin directions nA, nB, e = a nA + b nB + c t (t ⟂ nA, nB), bounds the width of the wedge
+// by (a·thickness_A + b·thickness_B) with a, b ~ 1/sin(angle): tight to the tolerance whatever the
+// leaves' size. d is formed in floating point and e − d is rounded, so e ≠ d + fl(e − d) by at
+// most u|fl(e − d)_c| per coordinate; that residual times max|x_c| over P's bounding box `xb`
+// is added.
+double intersectionSupport(const Enclosure& ea, const Enclosure& eb, const Vec3& nA, const Vec3& nB, const AxisBox& xb,
+                           const Vec3& e) {
+  double h = std::min(support(ea, e), support(eb, e));
+  const Vec3 t = cross(nA, nB);
+  const double tt = dot(t, t);
+  if (!(tt > 1e-24)) return h;
+  // Solve e = a nA + b nB + c t by Cramer's rule on the Gram matrix of (nA, nB) (t is ⟂ both).
+  const double g11 = dot(nA, nA), g12 = dot(nA, nB), g22 = dot(nB, nB);
+  const double det = g11 * g22 - g12 * g12;
+  if (!(det > 0)) return h;
+  const double ea1 = dot(e, nA), eb1 = dot(e, nB);
+  const double a = (ea1 * g22 - eb1 * g12) / det, b = (eb1 * g11 - ea1 * g12) / det, c = dot(e, t) / tt;
+  const auto split = [&](const Vec3& d) {
+    const Vec3 rest = e - d;
+    double slack = 0;
+    for (std::size_t k = 0; k < 3; ++k)
+      slack += 2 * kEps * std::fabs(rest[k]) * std::max(std::fabs(xb.lo[k]), std::fabs(xb.hi[k]));
+    return support(ea, d) + support(eb, rest) + slack;
+  };
+  h = std::min(h, split(a * nA + c * t));
+  h = std::min(h, split(a * nA));
+  (void)b;
+  return h;
+}
+
 // An orthonormal frame with e1 along d (d ≠ 0).
 void frame(const Vec3& d, Vec3& e1, Vec3& e2, Vec3& e3) {
   e1 = normalized(d);
@@ -218,13 +271,14 @@ bool SpatialCover::covers(const Enclosure& ea, const Enclosure& eb, double tol) 
   // Corners and distances are computed in floating point: a margin of a few ulps of the scale.
   const double limit = tol - 64 * kEps * scale;
   if (!(limit > 0)) return false;
+  const Vec3 nA = thinDirection(ea), nB = thinDirection(eb);
   // O's corners in the frame (e1,e2,e3); false if O is empty (then P is empty: covered).
   const auto orientedCorners = [&](const Vec3& e1, const Vec3& e2, const Vec3& e3, Vec3 out[8]) {
     const Vec3 axes[3] = {e1, e2, e3};
     double lo[3], hi[3];
     for (int i = 0; i < 3; ++i) {
-      hi[i] = std::min(support(ea, axes[i]), support(eb, axes[i]));
-      lo[i] = -std::min(support(ea, -1.0 * axes[i]), support(eb, -1.0 * axes[i]));
+      hi[i] = intersectionSupport(ea, eb, nA, nB, box, axes[i]);
+      lo[i] = -intersectionSupport(ea, eb, nA, nB, box, -1.0 * axes[i]);
       if (lo[i] > hi[i]) return false;
     }
     for (int k = 0; k < 8; ++k) {
@@ -274,6 +328,12 @@ bool SpatialCover::covers(const Enclosure& ea, const Enclosure& eb, double tol) 
 double SpatialCover::tubeHalfWidth(const Enclosure& ea, const Enclosure& eb, const std::vector<bool>& only,
                                    double tol) const {
   double best = std::numeric_limits<double>::infinity();
+  const Vec3 nA = thinDirection(ea), nB = thinDirection(eb);
+  AxisBox xb;
+  for (std::size_t c = 0; c < 3; ++c) {
+    xb.lo[c] = std::max(ea.box.lo[c], eb.box.lo[c]);
+    xb.hi[c] = std::min(ea.box.hi[c], eb.box.hi[c]);
+  }
   for (std::size_t li = 0; li < lines_.size(); ++li) {
     if (li >= only.size() || !only[li]) continue;
     const auto& l = lines_[li];
@@ -291,8 +351,8 @@ double SpatialCover::tubeHalfWidth(const Enclosure& ea, const Enclosure& eb, con
       frame(b - a, e1, e2, e3);
       double w = 0;
       for (const Vec3& e : {e2, e3}) {
-        const double hi = std::min(support(ea, e), support(eb, e)) - dot(e, a);
-        const double lo = -std::min(support(ea, -1.0 * e), support(eb, -1.0 * e)) - dot(e, a);
+        const double hi = intersectionSupport(ea, eb, nA, nB, xb, e) - dot(e, a);
+        const double lo = -intersectionSupport(ea, eb, nA, nB, xb, -1.0 * e) - dot(e, a);
         w = std::max({w, std::fabs(hi), std::fabs(lo)});
       }
       best = std::min(best, w);
