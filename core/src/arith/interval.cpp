@@ -106,11 +106,22 @@ Interval operator-(const Interval& a, const Interval& b) noexcept {
 Interval operator*(const Interval& a, const Interval& b) noexcept {
   if (a.isEmpty() || b.isEmpty()) return Interval::empty();
   const double al = a.lo(), ah = a.hi(), bl = b.lo(), bh = b.hi();
-  const double lo = std::min({r::mulDown(al, bl), r::mulDown(al, bh), r::mulDown(ah, bl),
-                              r::mulDown(ah, bh)});
-  const double hi =
-      std::max({r::mulUp(al, bl), r::mulUp(al, bh), r::mulUp(ah, bl), r::mulUp(ah, bh)});
-  return makeIntervalUnchecked(lo, hi);
+  // The nine sign cases (Moore): the extreme products are known from the signs, so two directed
+  // products suffice except when both intervals contain 0 in their interior.
+  if (al >= 0) {
+    if (bl >= 0) return makeIntervalUnchecked(r::mulDown(al, bl), r::mulUp(ah, bh));
+    if (bh <= 0) return makeIntervalUnchecked(r::mulDown(ah, bl), r::mulUp(al, bh));
+    return makeIntervalUnchecked(r::mulDown(ah, bl), r::mulUp(ah, bh));
+  }
+  if (ah <= 0) {
+    if (bl >= 0) return makeIntervalUnchecked(r::mulDown(al, bh), r::mulUp(ah, bl));
+    if (bh <= 0) return makeIntervalUnchecked(r::mulDown(ah, bh), r::mulUp(al, bl));
+    return makeIntervalUnchecked(r::mulDown(al, bh), r::mulUp(al, bl));
+  }
+  if (bl >= 0) return makeIntervalUnchecked(r::mulDown(al, bh), r::mulUp(ah, bh));
+  if (bh <= 0) return makeIntervalUnchecked(r::mulDown(ah, bl), r::mulUp(al, bl));
+  return makeIntervalUnchecked(std::min(r::mulDown(al, bh), r::mulDown(ah, bl)),
+                               std::max(r::mulUp(al, bl), r::mulUp(ah, bh)));
 }
 
 Interval inv(const Interval& x) noexcept { return Interval(1.0) / x; }

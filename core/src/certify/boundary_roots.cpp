@@ -146,19 +146,21 @@ BoundaryRootResult BoundaryRootFinder::find(const BoxPair& pair, const BoundaryR
     // Candidates: the certified box-pair search on the face (one box degenerate in the fixed
     // coordinate) prunes what the zonotope enclosures separate; Krawczyk decides the rest.
     std::vector<Box3> stack;
-    {
-      // Most faces are far from the curve: one test of the whole face settles them.
-      Box3 kb;
-      ++res.work;
-      if (impl_->krawczyk(k, value, free, faceBox, kb) == Verdict::Excluded) continue;
-    }
-    {
+    // Most faces are far from the curve, or crossed once where the curve is nearly straight: one
+    // test of the whole face settles them (the loop below records a unique root again).
+    Box3 wholeK;
+    ++res.work;
+    const Verdict whole = impl_->krawczyk(k, value, free, faceBox, wholeK);
+    if (whole == Verdict::Excluded) continue;
+    if (whole == Verdict::Unique) {
+      stack.push_back(faceBox);
+    } else {
       BoxPair facePair = pair;
       double* bound[4] = {&facePair.a.u0, &facePair.a.v0, &facePair.b.u0, &facePair.b.v0};
       double* boundHi[4] = {&facePair.a.u1, &facePair.a.v1, &facePair.b.u1, &facePair.b.v1};
       *bound[k] = *boundHi[k] = value;
       SearchOptions so;
-      so.leafSize = faceWidth / 64;
+      so.leafSize = faceWidth / 8;
       so.stopAtRegular = false;
       so.detectOverlap = false;
       so.workBudget = options.workBudget > res.work ? options.workBudget - res.work : 0;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "zonotrace/arith/interval.hpp"
 
@@ -30,27 +31,23 @@ IVec crossI(const IVec& a, const IVec& b) {
 }
 double up(const Interval& x) { return x.hi(); }
 
-// Ball (centre: the box centre of the enclosures) holding n vectors given as interval vectors,
-// plus an absolute error `absErr` of every vector's exact value.
-template <class F>
-Ball ballOf(int n, F&& at, double absErr) {
+// Ball (centre: the box centre of the enclosures) holding the given interval vectors, plus an
+// absolute error `absErr` of every vector's exact value.
+Ball ballOf(const std::vector<IVec>& xs, double absErr) {
   Vec3 lo{}, hi{};
   for (std::size_t c = 0; c < 3; ++c) {
     lo[c] = std::numeric_limits<double>::infinity();
     hi[c] = -lo[c];
   }
-  for (int k = 0; k < n; ++k) {
-    const IVec x = at(k);
+  for (const IVec& x : xs)
     for (std::size_t c = 0; c < 3; ++c) {
       lo[c] = std::min(lo[c], x[c].lo());
       hi[c] = std::max(hi[c], x[c].hi());
     }
-  }
   Ball b;
   for (std::size_t c = 0; c < 3; ++c) b.c[c] = 0.5 * (lo[c] + hi[c]);
   double r = 0;
-  for (int k = 0; k < n; ++k) {
-    const IVec x = at(k);
+  for (const IVec& x : xs) {
     const IVec d = {x[0] - Interval(b.c[0]), x[1] - Interval(b.c[1]), x[2] - Interval(b.c[2])};
     r = std::max(r, up(normI(d)));
   }
@@ -101,24 +98,37 @@ NormalCone normalCone(const BezierPatch& P) {
   // rounds too: the Interval products below cover that.
   const double eX = P.isRational() ? P.homogeneousErrorBound() : P.subdivisionErrorBound();
   const double eW = P.weightErrorBound();
-  auto X = [&](int i, int j) {
-    const Vec3& Q = P.point(i, j);
-    const Interval w(P.weight(i, j));
-    return IVec{w * Interval(Q[0]), w * Interval(Q[1]), w * Interval(Q[2])};
-  };
+  // The homogeneous net X = w·P once (exact for a polynomial patch, w = 1).
+  std::vector<IVec> net(static_cast<std::size_t>((p + 1) * rowLen));
+  for (int i = 0; i <= p; ++i)
+    for (int j = 0; j <= q; ++j) {
+      const Vec3& Q = P.point(i, j);
+      IVec& x = net[static_cast<std::size_t>(i * rowLen + j)];
+      if (P.isRational()) {
+        const Interval w(P.weight(i, j));
+        x = IVec{w * Interval(Q[0]), w * Interval(Q[1]), w * Interval(Q[2])};
+      } else {
+        x = toI(Q);
+      }
+    }
+  const auto X = [&](int i, int j) -> const IVec& { return net[static_cast<std::size_t>(i * rowLen + j)]; };
   auto diff = [](const IVec& a, const IVec& b, int s) {
     return IVec{Interval(s) * (a[0] - b[0]), Interval(s) * (a[1] - b[1]), Interval(s) * (a[2] - b[2])};
   };
   // Each coordinate of a net vector is off by ≤ eX, so the vector by ≤ √3·eX (rounded up).
   const double vecX = up(Interval(std::sqrt(3.0)) * Interval(1.0 + 1e-15) * Interval(eX));
-  const Ball Xu = ballOf(
-      p * rowLen, [&](int k) { return diff(X(k / rowLen + 1, k % rowLen), X(k / rowLen, k % rowLen), p); },
-      up(Interval(2.0 * p) * Interval(vecX)));
-  const Ball Xv = ballOf(
-      (p + 1) * q, [&](int k) { return diff(X(k / q, k % q + 1), X(k / q, k % q), q); }, up(Interval(2.0 * q) * Interval(vecX)));
+  std::vector<IVec> dus, dvs;
+  dus.reserve(static_cast<std::size_t>(p * rowLen));
+  dvs.reserve(static_cast<std::size_t>((p + 1) * q));
+  for (int i = 0; i < p; ++i)
+    for (int j = 0; j <= q; ++j) dus.push_back(diff(X(i + 1, j), X(i, j), p));
+  for (int i = 0; i <= p; ++i)
+    for (int j = 0; j < q; ++j) dvs.push_back(diff(X(i, j + 1), X(i, j), q));
+  const Ball Xu = ballOf(dus, up(Interval(2.0 * p) * Interval(vecX)));
+  const Ball Xv = ballOf(dvs, up(Interval(2.0 * q) * Interval(vecX)));
   Ball Du = Xu, Dv = Xv;
   if (P.isRational()) {
-    const Ball Xb = ballOf((p + 1) * rowLen, [&](int k) { return X(k / rowLen, k % rowLen); }, vecX);
+    const Ball Xb = ballOf(net, vecX);
     const auto W = [&](int i, int j) { return Interval(P.weight(i, j)); };
     const Range w = rangeOf((p + 1) * rowLen, [&](int k) { return W(k / rowLen, k % rowLen); }, eW);
     const Range wu = rangeOf(
