@@ -239,6 +239,7 @@ struct FamilyStats {
   double seconds = 0, maxSeconds = 0;
   std::uint64_t slowestSeed = 0;
   std::map<std::string, int> incompleteReasons;
+  std::map<std::string, std::vector<std::uint64_t>> incompleteSeeds;  // the first few per reason
 };
 
 struct Slow {
@@ -361,6 +362,7 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
       ++st.incomplete;
       std::string reason = res.statusReason.substr(0, res.statusReason.find_first_of(":(0123456789"));
       st.incompleteReasons[reason]++;
+      if (st.incompleteSeeds[reason].size() < 4) st.incompleteSeeds[reason].push_back(seed);
       if (!only.empty()) std::printf("  incomplete: %s\n", res.statusReason.c_str());
       continue;
     } else {
@@ -397,7 +399,11 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
     if (!stats.count(f)) continue;
     const auto& s = stats[f];
     std::string reasons;
-    for (const auto& [r, k] : s.incompleteReasons) reasons += " " + r + "x" + std::to_string(k);
+    for (const auto& [r, k] : s.incompleteReasons) {
+      reasons.append(" ").append(r).append("x").append(std::to_string(k)).append(" (e.g.");
+      for (std::uint64_t sd : s.incompleteSeeds.at(r)) reasons.append(" ").append(std::to_string(sd));
+      reasons += ")";
+    }
     std::printf("  %-12s %6d %15d %11d %6d %9.4f %9.3f  (%llu)%s\n", zts::familyName(f), s.count, s.right,
                 s.incomplete, s.wrong, s.seconds / std::max(1, s.count), s.maxSeconds,
                 static_cast<unsigned long long>(s.slowestSeed), reasons.c_str());

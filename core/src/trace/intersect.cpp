@@ -299,11 +299,6 @@ class Tracer {
       incomplete("output limit (too many curves or vertices)");
       return;
     }
-    if (!c.complete) {
-      incomplete(c.problem);
-      const Param4& q = c.q.back();
-      res.unresolved.push_back({{q[0], q[0], q[1], q[1]}, {q[2], q[2], q[3], q[3]}, c.problem});
-    }
     curves.push_back(std::move(c));
     coverDirty = true;
   }
@@ -352,6 +347,15 @@ class Tracer {
 
   void finish() {
     dropRedundantCurves();
+    // A march that stalled (a seed on a collapsed edge, where the metric is singular) is a gap in
+    // the output only if its piece is not part of another curve: judged after the redundant
+    // pieces are gone, so the order in which seeds were traced does not matter.
+    for (const auto& c : curves) {
+      if (c.complete) continue;
+      incomplete(c.problem);
+      const Param4& q = (!c.ends.empty() && c.ends.front().empty()) ? c.q.front() : c.q.back();  // the end that stopped
+      res.unresolved.push_back({{q[0], q[0], q[1], q[1]}, {q[2], q[2], q[3], q[3]}, c.problem});
+    }
     for (const auto& c : curves) res.curves.push_back(toResultCurve(A, B, c));
     // A touching point on a traced curve is part of that curve, not an isolated point.
     refreshCover();
