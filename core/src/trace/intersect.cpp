@@ -492,10 +492,20 @@ class Tracer {
   void useRoot(const certify::BoundaryRoot& r) {
     const Param4 q = r.mid();
     if (insertIntoCurve(q)) return;
-    if (liesOnCurves(A, B, curves, q, opt.tolerance, 1e-6)) return;
+    if (liesOnCurves(A, B, curves, q, opt.tolerance, 1e-6) || onOutputIn3D(q)) return;
     const PairEval e = evaluatePair(A, B, q);
     if (e.sigma >= kSigmaSeed) addCurve(traceBranch(ctx, q, e.tangent, MarchMode::Transversal));
     else singularSeed(q, nullptr);
+  }
+
+  // A seed whose 3D point is already on the output is not traced: on a collapsed edge every
+  // parameter of the edge is that one point, and a trace from it would come back as a duplicate
+  // (the whole edge maps to the apex or pole), once per leaf along the edge. This only defers: a
+  // leaf that stays unexplained is refined, and a component that merely touches the output here
+  // is seeded again from its roots farther away.
+  bool onOutputIn3D(const Param4& q) {
+    refreshCover();
+    return cover.distance(pointOf(q)) <= 0.5 * opt.tolerance;
   }
 
   // Inserts q (a certified point of the intersection) as a vertex of the traced chord it lies on:
@@ -536,7 +546,7 @@ class Tracer {
     const NewtonResult seed = refineSeed(A, B, centre(L.pair));
     if (!(seed.residualF <= 1e-2 * opt.tolerance)) return;
     const Param4 q = seed.q;
-    if (liesOnCurves(A, B, curves, q, 2 * opt.tolerance, 1e-2) || nearSingular(q)) return;
+    if (liesOnCurves(A, B, curves, q, 2 * opt.tolerance, 1e-2) || nearSingular(q) || onOutputIn3D(q)) return;
     const PairEval e = evaluatePair(A, B, q);
     if (e.sigma >= kSigmaSeed) addCurve(traceBranch(ctx, q, e.tangent, MarchMode::Transversal));
     else singularSeed(q, &L);
