@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "zonotrace/arith/interval.hpp"
+#include "zonotrace/arith/rounding.hpp"
 
 namespace zonotrace {
 namespace {
@@ -46,12 +47,18 @@ Ball ballOf(const std::vector<IVec>& xs, double absErr) {
     }
   Ball b;
   for (std::size_t c = 0; c < 3; ++c) b.c[c] = 0.5 * (lo[c] + hi[c]);
-  double r = 0;
+  // |x − c|² ≤ Σ m_c², m_c = max(x_c.hi − c_c, c_c − x_c.lo) rounded up; every step below rounds
+  // up (rounding.hpp), so r2 bounds the largest squared distance and √r2 (rounded up) the radius.
+  double r2 = 0;
   for (const IVec& x : xs) {
-    const IVec d = {x[0] - Interval(b.c[0]), x[1] - Interval(b.c[1]), x[2] - Interval(b.c[2])};
-    r = std::max(r, up(normI(d)));
+    double s = 0;
+    for (std::size_t c = 0; c < 3; ++c) {
+      const double m = std::max(rounding::subUp(x[c].hi(), b.c[c]), rounding::subUp(b.c[c], x[c].lo()));
+      s = rounding::addUp(s, rounding::mulUp(m, m));
+    }
+    r2 = std::max(r2, s);
   }
-  b.r = up(Interval(r) + Interval(absErr));
+  b.r = rounding::addUp(rounding::sqrtUp(r2), absErr);
   return b;
 }
 
