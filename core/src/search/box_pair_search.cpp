@@ -50,6 +50,31 @@ Vec3 cross(const Vec3& a, const Vec3& b) {
 }
 double norm(const Vec3& a) { return std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]); }
 
+// Largest aspect ratio (longer / shorter control polygon) a split across the normal's turning
+// direction may produce.
+constexpr double kMaxAspect = 16;
+
+double angleBetween(const Vec3& a, const Vec3& b) {
+  const double na = norm(a), nb = norm(b);
+  if (!(na > 0) || !(nb > 0)) return 0;
+  return std::atan2(norm(cross(a, b)), a[0] * b[0] + a[1] * b[1] + a[2] * b[2]);
+}
+
+// Angle the net's corner normals (cross products of the corner edges of the control net) turn
+// along u (dir 0) or v (dir 1): a cheap estimate of the normal's variation, used to choose the
+// split direction only (no bound depends on it).
+double normalTurning(const BezierPatch& net, int dir) {
+  const int p = net.degreeU(), q = net.degreeV();
+  const auto P = [&](int i, int j) { return net.point(i, j); };
+  const auto sub = [](const Vec3& a, const Vec3& b) { return Vec3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  const Vec3 n00 = cross(sub(P(1, 0), P(0, 0)), sub(P(0, 1), P(0, 0)));
+  const Vec3 np0 = cross(sub(P(p, 0), P(p - 1, 0)), sub(P(p, 1), P(p, 0)));
+  const Vec3 n0q = cross(sub(P(1, q), P(0, q)), sub(P(0, q), P(0, q - 1)));
+  const Vec3 npq = cross(sub(P(p, q), P(p - 1, q)), sub(P(p, q), P(p, q - 1)));
+  return dir == 0 ? std::max(angleBetween(n00, np0), angleBetween(n0q, npq))
+                  : std::max(angleBetween(n00, n0q), angleBetween(np0, npq));
+}
+
 struct Piece {
   BezierPatch net;
   ParamBox box;
@@ -176,6 +201,15 @@ class Search {
         lv = std::max(lv, s);
       }
       pc.splitDir = (su && (!sv || lu >= lv)) ? 0 : 1;
+      if (su && sv) {
+        // Where the normal turns much faster in one direction (a cylinder-like piece), split across
+        // that direction: the normal cones separate (a Regular pair) after fewer splits than
+        // halving the longer side would take. The aspect ratio stays at most kMaxAspect, so the
+        // pieces still shrink in 3D.
+        const double tu = normalTurning(net, 0), tv = normalTurning(net, 1);
+        if (tu > 2 * tv && lu * kMaxAspect >= lv) pc.splitDir = 0;
+        else if (tv > 2 * tu && lv * kMaxAspect >= lu) pc.splitDir = 1;
+      }
     }
     pc.net = std::move(net);
     if (opt_.stopAtRegular) {
