@@ -160,7 +160,7 @@ BoundaryRootResult BoundaryRootFinder::find(const BoxPair& pair, const BoundaryR
       double* boundHi[4] = {&facePair.a.u1, &facePair.a.v1, &facePair.b.u1, &facePair.b.v1};
       *bound[k] = *boundHi[k] = value;
       SearchOptions so;
-      so.leafSize = faceWidth / 8;
+      so.leafSize = faceWidth / 64;
       so.stopAtRegular = false;
       so.detectOverlap = false;
       so.workBudget = options.workBudget > res.work ? options.workBudget - res.work : 0;
