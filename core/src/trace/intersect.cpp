@@ -58,9 +58,6 @@ constexpr int kRootRounds = 3;                     // seed-and-rematch rounds pe
 // faces are usually easier than grinding a near-tangent crossing down).
 constexpr std::uint64_t kRootWorkPerLeaf = 3000;
 constexpr int kVerifyRounds = 4;                   // final verification passes
-// A leaf a tangential curve passes is refined only while its possible-intersection box is at most
-// this many tolerances across (a few levels from the spatial cover); beyond, it is reported.
-constexpr double kTangentialZoneCap = 64;
 // Curves within this many tolerances of a longer one are the same curve (dropRedundantCurves).
 constexpr double kRedundant = 0.1;
 
@@ -97,6 +94,11 @@ UnresolvedPair unresolvedOf(const BoxPair& p, std::string reason) {
 
 enum class LeafState { Queued, Explained, Refined, Reported };
 
+// Tube ratio of a leaf with no measured parent.
+constexpr double kNoTube = 1e300;
+// Refinement near a tangential curve goes on while the tube ratio falls by this factor per level.
+constexpr double kTubeShrink = 1.5;
+
 struct LeafRecord {
   BoxPair pair;
   LeafKind kind = LeafKind::Singular;
@@ -108,6 +110,7 @@ struct LeafRecord {
   std::vector<std::size_t> carriers;            // the curves running in those faces
   bool seeded = false;                          // the centre seed was tried
   std::size_t origin = 0;                       // the first-level leaf it descends from
+  double parentTube = kNoTube;                  // the parent's tube ratio (tubeThinning)
 };
 
 constexpr std::size_t kNone = static_cast<std::size_t>(-1);
@@ -221,6 +224,7 @@ class Tracer {
         leaves.back().pair = l.pair;
         leaves.back().kind = l.kind;
         leaves.back().origin = currentOrigin == kNone ? leaves.size() - 1 : currentOrigin;
+        leaves.back().parentTube = currentOrigin == kNone ? kNoTube : currentTube;
         queue.push_back(leaves.size() - 1);
     }
   }
@@ -269,6 +273,15 @@ class Tracer {
       lines.push_back(polyline3(c));
       closed.push_back(c.closed);
     }
+    std::vector<std::vector<Vec3>> tangentialLines;
+    std::vector<bool> tangentialClosed;
+    for (std::size_t i = 0; i < curves.size(); ++i)
+      if (curves[i].tangential) {
+        tangentialLines.push_back(lines[i]);
+        tangentialClosed.push_back(closed[i]);
+      }
+    tangentialCover = SpatialCover{};
+    tangentialCover.setPolylines(std::move(tangentialLines), std::move(tangentialClosed));
     cover = SpatialCover{};
     cover.setPolylines(std::move(lines), std::move(closed));
     for (const Param4& q : isolated) cover.addPoint(pointOf(q));
@@ -605,10 +618,11 @@ class Tracer {
     }
     // Along a tangential curve the only certificate is the spatial cover, which needs leaves
     // about the tolerance's size all along the curve (first-order enclosures cannot separate a
-    // second component from a curve where the surfaces touch). A leaf the tangential curve passes
-    // is refined only while that is a few levels away; beyond, the zone is reported.
-    if (passedByTangentialCurve(L.pair) && possibleBox(L.pair).diameter() > kTangentialZoneCap * opt.tolerance &&
-        !tubeThinning(L.pair)) {
+    // second component from a curve where the surfaces touch): the band of possible intersection
+    // around the curve narrows only in proportion to the leaves, so refining would spend the whole
+    // budget along the curve. A leaf in that band is reported as a tangential zone at once, unless
+    // the pieces lie on either side of the curve (then refinement makes the tube thin).
+    if (nearTangentialCurve(L.pair) && !tubeThinning(L)) {
       report(i, "tangential zone: surfaces touch along a curve; not certified at this tolerance");
       incomplete("tangential curve not certified (zone reported)");
       return;
@@ -616,16 +630,25 @@ class Tracer {
     refine(i, "singular leaf not covered by the output");
   }
 
-  // True if the oriented box around the nearest tangential chord is thinner than a quarter of the
-  // pieces: the pieces lie on either side of the curve (two faces meeting tangentially along a
-  // shared boundary), so refinement makes the tube thin and the spatial cover will close it.
-  bool tubeThinning(const BoxPair& p) {
-    const auto [ea, eb] = enclosures(p);
+  // True if refinement makes the tube around the nearest tangential chord thin faster than the
+  // pieces shrink. Where the surfaces touch along the curve, the band of possible intersection
+  // narrows in proportion to the pieces (tube / size stays constant): refining never reaches the
+  // tolerance at an affordable cost. Where the pieces lie on either side of the curve (two faces
+  // meeting tangentially along a shared boundary) the tube is the enclosures' excess, of second
+  // order, and the ratio falls at every level until the spatial cover closes. So: refine while
+  // the ratio falls by kTubeShrink from the parent's (a leaf with no parent measured: once).
+  bool tubeThinning(LeafRecord& L) {
+    const auto [ea, eb] = enclosures(L.pair);
     refreshCover();
     std::vector<bool> tangential;
     for (const auto& c : curves) tangential.push_back(c.tangential);
     const double size = std::min(ea.box.diameter(), eb.box.diameter());
-    return cover.tubeHalfWidth(ea, eb, tangential, opt.tolerance) <= 0.25 * size;
+    const double halfWidth = cover.tubeHalfWidth(ea, eb, tangential, opt.tolerance);
+    const double ratio = halfWidth / std::max(size, 1e-300);
+    refineTube = ratio;
+    // Once the tube is a fraction of the tolerance thin, only the pieces' length along the curve
+    // (longer than a chord) stands between them and the cover: a few more levels close it.
+    return L.parentTube == kNoTube || ratio * kTubeShrink <= L.parentTube || halfWidth <= 0.25 * opt.tolerance;
   }
 
   // A pair whose A box (or B box) lies in one overlap leaf's: every intersection point in it is
@@ -639,22 +662,16 @@ class Tracer {
     return false;
   }
 
-  bool passedByTangentialCurve(const BoxPair& p) const {
-    const double w[4] = {p.a.widthU(), p.a.widthV(), p.b.widthU(), p.b.widthV()};
-    Param4 lo = lowCorner(p), hi = highCorner(p);
-    for (std::size_t k = 0; k < 4; ++k) {
-      lo[k] -= 0.5 * w[k];
-      hi[k] += 0.5 * w[k];
-    }
-    for (const auto& c : curves) {
-      if (!c.tangential) continue;
-      const std::size_t n = c.q.size();
-      for (std::size_t k = 0; k + 1 < n || (n == 1 && k == 0); ++k) {
-        double t0, t1;
-        if (clipSegment(c.q[k], c.q[std::min(k + 1, n - 1)], lo, hi, t0, t1)) return true;
-      }
-    }
-    return false;
+  // True if a tangential curve passes within the pair's possible-intersection box (in 3D, grown
+  // by the tolerance): the pair lies in the band along the curve where the surfaces are closer
+  // than the enclosures can separate, whether or not the curve's parameters pass the pair's box.
+  bool nearTangentialCurve(const BoxPair& p) {
+    const AxisBox x = possibleBox(p);
+    for (std::size_t c = 0; c < 3; ++c)
+      if (x.lo[c] > x.hi[c]) return false;
+    refreshCover();
+    const Vec3 mid{0.5 * (x.lo[0] + x.hi[0]), 0.5 * (x.lo[1] + x.hi[1]), 0.5 * (x.lo[2] + x.hi[2])};
+    return tangentialCover.distance(mid) <= 0.5 * x.diameter() + opt.tolerance;
   }
 
   bool nearSingular(const Param4& q) const {
@@ -719,6 +736,8 @@ class Tracer {
     }
     if (!sr.complete) incomplete("refinement search stopped (work budget or cancellation)");
     currentOrigin = leaves[i].origin;
+    currentTube = refineTube;
+    refineTube = kNoTube;
     for (const Leaf& l : sr.leaves) {
       if (l.kind != LeafKind::Overlap && l.kind != LeafKind::Unresolved && l.pair.a == pair.a && l.pair.b == pair.b) {
         report(i, "refinement made no progress");
@@ -742,6 +761,8 @@ class Tracer {
   bool outputFull = false;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   std::size_t currentOrigin = kNone;  // while refining: the refined leaf's origin
+  double currentTube = kNoTube;       // while refining: the refined leaf's tube ratio
+  double refineTube = kNoTube;        // set by tubeThinning for the refinement that follows
   std::vector<char> reportedOrigins;
   double overlapScale = 0;
   bool stopped = false, verified = false;
@@ -751,6 +772,7 @@ class Tracer {
   std::vector<Param4> isolated;
   std::vector<BoxPair> overlapLeaves;
   SpatialCover cover;
+  SpatialCover tangentialCover;  // the tangential curves alone
   bool coverDirty = true;
   IntersectionResult res;
 };
