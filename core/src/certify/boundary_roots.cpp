@@ -13,6 +13,8 @@ using Box3 = std::array<Interval, 3>;
 
 // Relative width below which an undecided face sub-box ends the attempt.
 constexpr double kMinRelativeWidth = 1e-12;
+// Krawczyk contractions of a whole face before its search.
+constexpr int kContractSteps = 4;
 // Krawczyk iterations used to tighten an isolated root's box.
 constexpr int kTightenSteps = 3;
 // Boxes below this fraction of the face width that Krawczyk leaves undecided are tried inflated
@@ -148,17 +150,33 @@ BoundaryRootResult BoundaryRootFinder::find(const BoxPair& pair, const BoundaryR
     std::vector<Box3> stack;
     // Most faces are far from the curve, or crossed once where the curve is nearly straight: one
     // test of the whole face settles them (the loop below records a unique root again).
-    Box3 wholeK;
-    ++res.work;
-    const Verdict whole = impl_->krawczyk(k, value, free, faceBox, wholeK);
+    // Where it is undecided, Krawczyk contraction: every root in Y lies in K(Y) (mean value
+    // theorem), so Y <- K(Y) ∩ Y loses none; iterated while it shrinks, it often isolates the one
+    // crossing or empties the face before any search.
+    Box3 y = faceBox;
+    Verdict whole = Verdict::Undecided;
+    for (int it = 0; it < kContractSteps; ++it) {
+      Box3 ky;
+      ++res.work;
+      whole = impl_->krawczyk(k, value, free, y, ky);
+      if (whole != Verdict::Undecided) break;
+      bool shrank = false;
+      for (std::size_t i = 0; i < 3; ++i) shrank = shrank || ky[i].width() < 0.7 * y[i].width();
+      y = ky;
+      if (!shrank) break;
+    }
     if (whole == Verdict::Excluded) continue;
     if (whole == Verdict::Unique) {
-      stack.push_back(faceBox);
+      stack.push_back(y);
     } else {
       BoxPair facePair = pair;
       double* bound[4] = {&facePair.a.u0, &facePair.a.v0, &facePair.b.u0, &facePair.b.v0};
       double* boundHi[4] = {&facePair.a.u1, &facePair.a.v1, &facePair.b.u1, &facePair.b.v1};
       *bound[k] = *boundHi[k] = value;
+      for (int i = 0; i < 3; ++i) {
+        *bound[free[i]] = y[static_cast<std::size_t>(i)].lo();
+        *boundHi[free[i]] = y[static_cast<std::size_t>(i)].hi();
+      }
       SearchOptions so;
       so.leafSize = faceWidth / 64;
       so.stopAtRegular = false;
