@@ -1,7 +1,10 @@
 #include "convert.hpp"
 
+#include "zonotrace/trace/intersect.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstddef>
 
 #include "google/rpc/error_details.pb.h"
@@ -83,6 +86,12 @@ ValidatedRequest validateRequest(const v1::IntersectRequest& request, const Limi
          "must be a finite distance > 0 (or 0 for the default " + std::to_string(limits.defaultTolerance) + "), got " +
              std::to_string(o.tolerance()));
   v.tolerance = o.tolerance() == 0 ? limits.defaultTolerance : o.tolerance();
+  if (const double floor = minimumTolerance(v.a, v.b); v.tolerance < floor) {
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "%.3g is below the floor %.3g (1e-13 x the patches' size): double precision cannot certify it",
+                  v.tolerance, floor);
+    fail(grpc::StatusCode::INVALID_ARGUMENT, "options.tolerance", msg);
+  }
   v.workBudget = o.work_budget() == 0 ? limits.defaultWorkBudget : o.work_budget();
   if (v.workBudget > limits.maxWorkBudget)
     fail(grpc::StatusCode::RESOURCE_EXHAUSTED, "options.work_budget",

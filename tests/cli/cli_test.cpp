@@ -160,6 +160,43 @@ TEST(Cli, IntersectBadTolerance) {
   EXPECT_NE(run("intersect '" + cs.front().string() + "' --tolerance abc").exitCode, 0);
 }
 
+// The tolerance floor (1e-13 x the patches' size, intersect.hpp): at it the call runs, one step
+// below it is a one-line error that gives the floor. The bicubic here spans 1 x 1: size √2.
+TEST(Cli, IntersectToleranceFloor) {
+  const std::string f = write("floor.json", caseText(bicubic(), bicubic()));
+  const CliRun below = run("intersect '" + f + "' --tolerance 1e-300");
+  EXPECT_EQ(below.exitCode, 1);
+  EXPECT_NE(below.err.find("below the floor"), std::string::npos) << below.err;
+  EXPECT_EQ(run("intersect '" + f + "' --tolerance 1.4e-13").exitCode, 1);  // just under 1e-13 * sqrt(2)
+  EXPECT_EQ(run("intersect '" + f + "' --tolerance 1.5e-13 --budget 1000").exitCode, 0);
+}
+
+// Every command-line error exits 1 (as --help says), and a count that does not fit is refused,
+// not wrapped: -5, 0, 2^64 and 2^64 - 1 + text; 2^64 - 1 itself is accepted.
+TEST(Cli, BadOptionsExitOne) {
+  const auto cs = zonotrace::testing::caseFiles(ZT_CASES_DIR);
+  ASSERT_FALSE(cs.empty());
+  const std::string c = "'" + cs.front().string() + "'";
+  EXPECT_EQ(run("intersect " + c + " --format xyz").exitCode, 1);
+  EXPECT_EQ(run("intersect " + c + " --no-such-option").exitCode, 1);
+  for (const char* b : {"-5", "0", "18446744073709551616", "12abc", "1e6", ""}) {
+    const CliRun r = run("intersect " + c + " --budget '" + std::string(b) + "'");
+    EXPECT_EQ(r.exitCode, 1) << "--budget '" << b << "'";
+    EXPECT_NE(r.err.find("budget"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(run("intersect " + c + " --budget 18446744073709551615 --tolerance 1e-3").exitCode, 0);
+  EXPECT_EQ(run("batch x.step --budget -5").exitCode, 1);
+  EXPECT_EQ(run("prune " + c + " --budget -5").exitCode, 1);
+}
+
+// A directory given as the input: the message names it.
+TEST(Cli, IntersectDirectoryNamesThePath) {
+  const CliRun r = run("intersect '" + tempDir().string() + "'");
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.err.find(tempDir().string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("directory"), std::string::npos) << r.err;
+}
+
 // Documented output: JSON result with status and curves (FORMAT.md), to stdout or -o FILE.
 TEST(Cli, IntersectWritesJsonResult) {
   const auto path = std::filesystem::path(ZT_CASES_DIR) / "transversal-quadlin-vs-bicubic.json";

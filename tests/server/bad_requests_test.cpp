@@ -48,6 +48,8 @@ std::vector<BadCase> badCases() {
        "options.tolerance"},
       {"NaNTolerance", [](auto& r) { r.mutable_options()->set_tolerance(std::nan("")); }, C::INVALID_ARGUMENT,
        "options.tolerance"},
+      {"ToleranceBelowFloor", [](auto& r) { r.mutable_options()->set_tolerance(1e-300); }, C::INVALID_ARGUMENT,
+       "options.tolerance"},
       {"BudgetOverLimit", [](auto& r) { r.mutable_options()->set_work_budget(1ull << 62); }, C::RESOURCE_EXHAUSTED,
        "options.work_budget"},
       {"UnknownFormat", [](auto& r) { r.mutable_options()->add_formats(static_cast<v1::OutputFormat>(99)); },

@@ -48,7 +48,7 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
   b->add_option("--transform-b", args->transform,
                 "twelve comma-separated numbers, 3x4 row-major [R|t] (x' = R x + t), applied to B "
                 "(with one model: B is a moved copy of A)");
-  b->add_option("--budget", args->budget, "work budget per patch pair (box pairs)");
+  b->add_option("--budget", args->budget, "work budget per patch pair (box pairs)")->check(countOption());
   b->add_option("--pair-time-limit", args->pairTimeLimit,
                 "seconds per patch pair before it ends incomplete with reason 'time limit' (0: none; default 2)")
       ->check(CLI::NonNegativeNumber);

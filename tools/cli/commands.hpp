@@ -1,8 +1,29 @@
 #pragma once
 // Each subcommand of `zonotrace` registers itself on the app; its callback sets `exitCode`.
+#include <charconv>
+#include <cstdint>
+#include <string>
+
 #include <CLI/CLI.hpp>
 
 namespace zonotrace::cli {
+
+/// Validator of a count option (a work budget): a decimal integer in 1..2^64-1, checked on the
+/// text before CLI11 converts it (the conversion alone would wrap "-5" and 2^64 silently).
+inline CLI::Validator countOption() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::uint64_t v = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (text.empty() || ec == std::errc::result_out_of_range)
+          return "must be an integer in 1..18446744073709551615, got '" + text + "'";
+        if (ec != std::errc() || ptr != end || v == 0)
+          return "must be an integer in 1..18446744073709551615, got '" + text + "'";
+        return "";
+      },
+      "INT in 1..2^64-1");
+}
 
 void addPruneCommand(CLI::App& app, int& exitCode);
 void addIntersectCommand(CLI::App& app, int& exitCode);

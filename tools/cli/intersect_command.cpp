@@ -105,7 +105,7 @@ void addIntersectCommand(CLI::App& app, int& exitCode) {
                   "absolute 3D distance in model units: every output vertex lies within it of both surfaces\n"
                   "and chord midpoints deviate from the true curve by at most it. Precedence: this option,\n"
                   "else the case file's \"tolerance\", else 1e-6");
-  cmd->add_option("--budget", args->budget, "maximum number of box pairs the certified search may test (default 4000000)");
+  cmd->add_option("--budget", args->budget, "maximum number of box pairs the certified search may test (default 4000000)")->check(countOption());
   cmd->add_option("--format", args->format,
                   "json (the result format), gltf or glb (glTF 2.0 line strips; positions float32 about a\n"
                   "node translation), vtp (VTK PolyData for ParaView) or vtm (VTK multiblock: curves, surfaces,\n"

@@ -31,7 +31,7 @@ void addPruneCommand(CLI::App& app, int& exitCode) {
   cmd->add_option("case", args->casePath, "case file (JSON, tests/cases/FORMAT.md)")->required();
   cmd->add_option("--bounder", args->bounder, "ia | aa-box | zonotope (default zonotope)");
   cmd->add_option("--leaf-size", args->leafSize, "split surviving pairs until both boxes are at most W wide (default 1/64)");
-  cmd->add_option("--budget", args->budget, "maximum number of box pairs tested");
+  cmd->add_option("--budget", args->budget, "maximum number of box pairs tested")->check(countOption());
   cmd->add_option("--format", args->format, "output format: json (default)");
   cmd->add_flag("--stop-at-regular", args->stopAtRegular, "stop at pairs proven regular");
   cmd->callback([args, &exitCode]() {

@@ -1,6 +1,7 @@
 #include "zonotrace/patch/case_file.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -35,6 +36,8 @@ int degreeValue(const json& j, const std::string& field) {
 }
 
 json parseFile(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw std::runtime_error(path + ": is a directory, not a file");
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open file");
   try {

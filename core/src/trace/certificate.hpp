@@ -9,8 +9,10 @@
 // Spatial cover (any pair): every true intersection point of the pair lies in P = Z_A ∩ Z_B,
 // Z the sound enclosures of the two pieces (zonotope ∩ control-point box, enclose/). For a chord
 // a→b take the frame e1 = (b−a)/|b−a|, e2, e3 and the oriented box
-//     O = { x : −h(−e_i) ≤ e_i·x ≤ h(e_i) },  h(e) = min(h_ZA(e), h_ZB(e))  (support functions),
-// which contains P because P lies in each of Z_A, Z_B. If every point of O is within `tol` of the
+//     O = { x : −h(−e_i) ≤ e_i·x ≤ h(e_i) },  h(e) ≥ h_P(e)  (support functions),
+// h(e) = min over splits e = d + (e − d) of h_ZA(d) + h_ZB(e − d) (d = e, d = 0, and splits along
+// the pieces' thin directions; see intersectionSupport), which contains P: for x in P,
+// e·x = d·x + (e − d)·x ≤ h_ZA(d) + h_ZB(e − d). If every point of O is within `tol` of the
 // chord, every intersection point of the pair is: the distance to a segment is convex, so its
 // maximum over O is attained at one of O's 8 corners, which are tested. Where the two pieces lie
 // on either side of the curve (a transversal crossing, or two faces meeting along a shared

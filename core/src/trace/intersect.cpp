@@ -779,9 +779,25 @@ class Tracer {
 
 }  // namespace
 
+double minimumTolerance(const BezierPatch& a, const BezierPatch& b) {
+  AxisBox u = controlPointBox(a);
+  const AxisBox bb = controlPointBox(b);
+  for (std::size_t c = 0; c < 3; ++c) {
+    u.lo[c] = std::min(u.lo[c], bb.lo[c]);
+    u.hi[c] = std::max(u.hi[c], bb.hi[c]);
+  }
+  return kMinRelativeTolerance * u.diameter();
+}
+
 IntersectionResult intersect(const BezierPatch& a, const BezierPatch& b, const IntersectOptions& options) {
   if (!std::isfinite(options.tolerance) || !(options.tolerance > 0))
     throw std::invalid_argument("tolerance must be a finite number > 0 (got " + std::to_string(options.tolerance) + ")");
+  if (const double floor = minimumTolerance(a, b); options.tolerance < floor) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "tolerance %.3g is below the floor %.3g (1e-13 x the patches' size %.3g): double "
+                  "precision cannot certify it", options.tolerance, floor, floor / kMinRelativeTolerance);
+    throw std::invalid_argument(buf);
+  }
   Tracer t(a, b, options);
   IntersectionResult r = t.run();
   if (const char* dir = std::getenv("ZT_DEBUG_DUMP"); dir && r.status != ResultStatus::Complete) {

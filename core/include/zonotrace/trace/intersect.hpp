@@ -64,7 +64,15 @@ struct IntersectOptions {
 inline constexpr std::size_t kMaxResultCurves = 20'000;
 inline constexpr std::size_t kMaxResultVertices = 2'000'000;
 
-/// Throws std::invalid_argument for a non-positive or non-finite tolerance.
+/// The tolerance floor, relative to the patches' size: below kMinRelativeTolerance × D (D the
+/// diagonal of the box holding both control nets) a distance is a few ulps of the coordinates,
+/// so no enclosure, root box or chord test in double precision can certify it.
+inline constexpr double kMinRelativeTolerance = 1e-13;
+/// kMinRelativeTolerance × D for the two patches (model units).
+double minimumTolerance(const BezierPatch& a, const BezierPatch& b);
+
+/// Throws std::invalid_argument for a non-positive or non-finite tolerance, or one below
+/// minimumTolerance(a, b) (the message gives the floor).
 /// Debugging aids (environment): ZT_DEBUG_CERT=1 prints every refined leaf and why to stderr;
 /// ZT_DEBUG_DUMP=DIR writes each incomplete pair as a case file DIR/pairN.json.
 IntersectionResult intersect(const BezierPatch& a, const BezierPatch& b, const IntersectOptions& options = {});
