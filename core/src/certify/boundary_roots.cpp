@@ -152,7 +152,8 @@ BoundaryRootResult BoundaryRootFinder::find(const BoxPair& pair, const BoundaryR
     // test of the whole face settles them (the loop below records a unique root again).
     // Where it is undecided, Krawczyk contraction: every root in Y lies in K(Y) (mean value
     // theorem), so Y <- K(Y) ∩ Y loses none; iterated while it shrinks, it often isolates the one
-    // crossing or empties the face before any search.
+    // crossing or empties the face before any search. (Still undecided, the search runs on the
+    // whole face: a contracted box can hold a root on its boundary, which no sub-box then proves.)
     Box3 y = faceBox;
     Verdict whole = Verdict::Undecided;
     for (int it = 0; it < kContractSteps; ++it) {
@@ -173,10 +174,7 @@ BoundaryRootResult BoundaryRootFinder::find(const BoxPair& pair, const BoundaryR
       double* bound[4] = {&facePair.a.u0, &facePair.a.v0, &facePair.b.u0, &facePair.b.v0};
       double* boundHi[4] = {&facePair.a.u1, &facePair.a.v1, &facePair.b.u1, &facePair.b.v1};
       *bound[k] = *boundHi[k] = value;
-      for (int i = 0; i < 3; ++i) {
-        *bound[free[i]] = y[static_cast<std::size_t>(i)].lo();
-        *boundHi[free[i]] = y[static_cast<std::size_t>(i)].hi();
-      }
+
       SearchOptions so;
       so.leafSize = faceWidth / 64;
       so.stopAtRegular = false;
