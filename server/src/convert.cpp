@@ -76,8 +76,37 @@ void putPoints2(const std::vector<Point2>& pts, google::protobuf::RepeatedField<
 
 }  // namespace
 
+std::string logSafe(const std::string& text, std::size_t maxBytes, bool escapeSpaces) {
+  std::string out;
+  const std::size_t n = std::min(text.size(), maxBytes);
+  out.reserve(n + 16);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f && c != '"' && c != '\\' && !(escapeSpaces && c == ' ')) {
+      out += static_cast<char>(c);
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    }
+  }
+  if (text.size() > maxBytes) out += "...(" + std::to_string(text.size()) + " bytes)";
+  return out;
+}
+
 ValidatedRequest validateRequest(const v1::IntersectRequest& request, const Limits& limits) {
   ValidatedRequest v;
+  const std::string& id = request.request_id();
+  if (id.size() > limits.maxRequestIdBytes)
+    fail(grpc::StatusCode::INVALID_ARGUMENT, "request_id",
+         "at most " + std::to_string(limits.maxRequestIdBytes) + " bytes, got " + std::to_string(id.size()));
+  for (std::size_t i = 0; i < id.size(); ++i) {
+    const auto c = static_cast<unsigned char>(id[i]);
+    if (c <= 0x20 || c >= 0x7f)
+      fail(grpc::StatusCode::INVALID_ARGUMENT, "request_id",
+           "printable ASCII without spaces only; byte " + std::to_string(i) + " is 0x" +
+               std::string(1, "0123456789abcdef"[c >> 4]) + std::string(1, "0123456789abcdef"[c & 15]));
+  }
   v.a = patchFromProto(request, true, limits);
   v.b = patchFromProto(request, false, limits);
   const v1::IntersectOptions& o = request.options();

@@ -21,7 +21,15 @@ struct Limits {
   std::uint64_t maxWorkBudget = 64'000'000;
   double defaultTolerance = 1e-6;
   std::uint64_t maxMessageBytes = 64ull << 20;
+  /// request_id: at most this many bytes, printable ASCII without spaces (it goes into logs and
+  /// responses verbatim).
+  std::size_t maxRequestIdBytes = 128;
 };
+
+/// `text` made safe for one log line: bytes outside printable ASCII (and '"', '\\', and spaces
+/// when `escapeSpaces`, for unquoted fields) escaped as \xNN, cut after `maxBytes` input bytes
+/// with the total length noted.
+std::string logSafe(const std::string& text, std::size_t maxBytes, bool escapeSpaces = false);
 
 /// A request the server refuses: the status code, the field path ("a.points") and why.
 struct RequestError {

@@ -460,8 +460,9 @@ void IntersectorService::logRequest(const char* method, const std::string& id, c
   char ts[32];
   std::strftime(ts, sizeof ts, "%Y-%m-%dT%H:%M:%S", &tm);
   std::ostringstream line;
-  line << ts << '.' << (millis < 100 ? (millis < 10 ? "00" : "0") : "") << millis << "Z " << method << " id=" << id
-       << " peer=" << peer << " deg=" << degrees(request) << " req_bytes=" << request.ByteSizeLong() << " resp_bytes=" << responseBytes
+  // The id and the error text come from the client: escaped and bounded (one line each request).
+  line << ts << '.' << (millis < 100 ? (millis < 10 ? "00" : "0") : "") << millis << "Z " << method
+       << " id=" << logSafe(id, 128, true) << " peer=" << logSafe(peer, 128, true) << " deg=" << degrees(request) << " req_bytes=" << request.ByteSizeLong() << " resp_bytes=" << responseBytes
        << " status=" << codeName(status.error_code());
   if (response && response->has_result())
     line << " result=" << response->result().status() << " curves=" << response->result().curves_size();
@@ -470,7 +471,7 @@ void IntersectorService::logRequest(const char* method, const std::string& id, c
   line << msbuf;
   std::snprintf(msbuf, sizeof msbuf, " queue_ms=%.2f", queueMs);
   line << msbuf;
-  if (!status.ok()) line << " error=\"" << status.error_message() << '"';
+  if (!status.ok()) line << " error=\"" << logSafe(status.error_message(), 1024) << '"';
   line << '\n';
   const std::string s = line.str();
   std::lock_guard lock(logMu_);

@@ -151,6 +151,37 @@ TEST(BadRequestDeadline, DeadlineDuringSearchStopsTheEngine) {
   expectStillServing(server);
 }
 
+// request_id: 128 printable bytes pass; 129 bytes, a newline or a space are INVALID_ARGUMENT
+// naming request_id; the log gets exactly one line per request, with the id escaped and bounded.
+TEST(BadRequestId, LimitsAndOneLogLineEach) {
+  auto& server = sharedServer();
+  auto stub = server.stub();
+  const auto call = [&](const std::string& id) {
+    v1::IntersectRequest req = baseRequest();
+    req.set_request_id(id);
+    v1::IntersectResponse resp;
+    return callIntersect(*stub, req, &resp, std::chrono::seconds(30));
+  };
+  const std::string atLimit(128, 'k');
+  EXPECT_TRUE(call(atLimit).ok());
+  for (const std::string& bad : {std::string(129, 'k'), std::string("forged\n2026-01-01T00:00:00Z Intersect id=x status=OK"),
+                                 std::string("two words"), std::string(60000, 'z')}) {
+    const grpc::Status st = call(bad);
+    EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << bad.substr(0, 40);
+    EXPECT_EQ(st.error_message().rfind("request_id:", 0), 0u) << st.error_message();
+  }
+  const std::string log = server.log();
+  EXPECT_EQ(log.find("\n2026-01-01T00:00:00Z"), std::string::npos) << "a newline in the id forged a log line";
+  EXPECT_NE(log.find("id=forged\\x0a2026"), std::string::npos);
+  EXPECT_NE(log.find("id=two\\x20words"), std::string::npos);
+  EXPECT_NE(log.find("...(60000 bytes)"), std::string::npos);
+  std::size_t longest = 0, start = 0;
+  for (std::size_t e = log.find('\n'); e != std::string::npos; start = e + 1, e = log.find('\n', start))
+    longest = std::max(longest, e - start);
+  EXPECT_LT(longest, 4096u) << "a log line grew with the id";
+  expectStillServing(server);
+}
+
 // The client cancels a stream with hard pairs in flight: CANCELLED, the queued and running pairs stop.
 TEST(BadRequestDeadline, ClientCancelMidStream) {
   auto& server = sharedServer();
