@@ -3,6 +3,7 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -132,16 +133,31 @@ int main(int argc, char** argv) {
                static_cast<unsigned long long>(config.limits.defaultWorkBudget),
                static_cast<unsigned long long>(config.limits.maxWorkBudget));
 
+  std::atomic<bool> stopped{false};
   std::thread signalThread([&] {
     int sig = 0;
     sigwait(&signals, &sig);
-    std::fprintf(stderr, "zonotrace-server: %s: shutting down (in-flight requests get %.1f s)\n",
-                 sig == SIGTERM ? "SIGTERM" : "SIGINT", shutdownGrace);
+    std::fprintf(stderr, "zonotrace-server: %s: shutting down (in-flight requests get %.1f s; a second signal "
+                 "cancels them now)\n", sig == SIGTERM ? "SIGTERM" : "SIGINT", shutdownGrace);
     health->SetServingStatus(false);
     // Refuses new calls at once; in-flight ones may finish until the deadline, then they are cancelled
     // (their tokens fire through OnCancel, so the engine stops within milliseconds).
-    server->Shutdown(std::chrono::system_clock::now() +
-                     std::chrono::milliseconds(static_cast<long long>(shutdownGrace * 1000)));
+    std::thread shutdownThread([&] {
+      server->Shutdown(std::chrono::system_clock::now() +
+                       std::chrono::milliseconds(static_cast<long long>(shutdownGrace * 1000)));
+      stopped = true;
+    });
+    // A second SIGTERM/SIGINT during the grace period ends it: every request is cancelled now.
+    const timespec poll{0, 50'000'000};
+    bool cancelled = false;
+    while (!stopped) {
+      if (sigtimedwait(&signals, nullptr, &poll) > 0 && !cancelled) {
+        std::fprintf(stderr, "zonotrace-server: second signal: cancelling in-flight requests now\n");
+        service.cancelInFlight();
+        cancelled = true;
+      }
+    }
+    shutdownThread.join();
   });
   server->Wait();
   signalThread.join();

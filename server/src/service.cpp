@@ -79,6 +79,11 @@ void Watchdog::remove(Handle handle) {
   entries_.erase(handle);
 }
 
+void Watchdog::cancelAll() {
+  std::lock_guard lock(mu_);
+  for (const Entry& e : entries_) e.token->cancel();
+}
+
 void Watchdog::stop() {
   {
     std::lock_guard lock(mu_);
@@ -351,6 +356,11 @@ IntersectorService::IntersectorService(const ServerConfig& config)
 
 IntersectorService::~IntersectorService() { shutdown(); }
 
+void IntersectorService::cancelInFlight() {
+  abandon_.store(true);
+  watchdog_.cancelAll();
+}
+
 void IntersectorService::shutdown() {
   pool_.shutdown();
   watchdog_.stop();
@@ -398,6 +408,7 @@ grpc::Status IntersectorService::process(grpc::CallbackServerContext* context, c
     *errorField = e.field;
     return toStatus(e);
   }
+  if (abandon_.load()) token.cancel();
   if (token.isCancelled() || (context && (context->IsCancelled() || std::chrono::system_clock::now() >= context->deadline())))
     return cancelledStatus(context, msSince(t0));
 

@@ -72,6 +72,8 @@ class Watchdog {
   ~Watchdog();
   Handle add(grpc::CallbackServerContext* context, CancellationToken* token);
   void remove(Handle handle);
+  /// Cancels every registered token now (a second shutdown signal).
+  void cancelAll();
   void stop();
 
  private:
@@ -118,6 +120,9 @@ class IntersectorService final : public v1::Intersector::CallbackService {
   const ServerConfig& config() const { return config_; }
   /// Finishes queued jobs and stops the worker and watchdog threads (after Server::Wait()).
   void shutdown();
+  /// Ends the grace period: every running request is cancelled now and queued ones are cancelled
+  /// when a worker takes them (they answer CANCELLED at once).
+  void cancelInFlight();
 
  private:
   ServerConfig config_;
@@ -126,6 +131,7 @@ class IntersectorService final : public v1::Intersector::CallbackService {
   std::mutex logMu_;
   std::atomic<std::uint64_t> served_{0};
   std::atomic<std::uint64_t> nextId_{1};
+  std::atomic<bool> abandon_{false};
 };
 
 }  // namespace zonotrace::server

@@ -135,5 +135,34 @@ TEST(Lifecycle, SigtermFinishesInFlightRefusesNewAndExitsZero) {
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
 }
 
+// A second SIGTERM ends the grace period: with --shutdown-grace 60 and a request that would run for
+// seconds, the server cancels it and exits within a few seconds of the second signal.
+TEST(Lifecycle, SecondSigtermCancelsInFlightAndExits) {
+  ServerProcess server({"--threads", "1", "--shutdown-grace", "60"});
+  auto stub = server.stub();
+  const auto c = zonotrace::readCaseFile(casePath("egg-crate-ill-conditioned"));
+  auto call = [&] {
+    v1::IntersectResponse r;
+    auto req = requestFromCase(c, "long");
+    req.mutable_options()->set_work_budget(50'000'000);
+    req.mutable_options()->set_tolerance(1e-9);  // far more work than the grace test can wait for
+    return callIntersect(*stub, req, &r, std::chrono::seconds(120));
+  };
+  auto f = std::async(std::launch::async, call);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(server.pid(), SIGTERM);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto t0 = std::chrono::steady_clock::now();
+  ::kill(server.pid(), SIGTERM);
+  const int status = server.signalAndWait(0, std::chrono::seconds(20));
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_NE(status, -1) << "server did not exit after the second SIGTERM\n" << server.log();
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  EXPECT_LT(waited, 10.0) << server.log();
+  const grpc::Status st = f.get();
+  EXPECT_FALSE(st.ok()) << "the long request should have been cancelled";
+  EXPECT_NE(server.log().find("second signal"), std::string::npos) << server.log();
+}
+
 }  // namespace
 }  // namespace zt_test
