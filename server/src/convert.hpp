@@ -24,6 +24,9 @@ struct Limits {
   /// request_id: at most this many bytes, printable ASCII without spaces (it goes into logs and
   /// responses verbatim).
   std::size_t maxRequestIdBytes = 128;
+  /// Largest response message: above it the answer is a clean `incomplete` result without curves
+  /// or files, its reason naming the cap (under gRPC's 4 MiB default client receive limit).
+  std::uint64_t maxResponseBytes = 3ull << 20;
 };
 
 /// `text` made safe for one log line: bytes outside printable ASCII (and '"', '\\', and spaces

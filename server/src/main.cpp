@@ -78,6 +78,10 @@ int main(int argc, char** argv) {
                  "largest request message accepted; larger ones get RESOURCE_EXHAUSTED")
       ->capture_default_str()
       ->check(CLI::Range(std::uint64_t{1024}, std::uint64_t{2147483647}));
+  app.add_option("--max-response-bytes", config.limits.maxResponseBytes,
+                 "largest response; above it the answer is a clean 'incomplete' result without curves or files")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t{256}, std::uint64_t{2147483647}));
   app.add_option("--max-degree", config.limits.maxDegree,
                  "largest patch degree accepted in either direction (RESOURCE_EXHAUSTED above)")
       ->capture_default_str()

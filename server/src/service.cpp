@@ -171,7 +171,7 @@ class UnaryCall final : public grpc::ServerUnaryReactor {
   void run() {
     queueMs_ = msSince(t0_);
     std::string field;
-    grpc::Status status = service_.process(context_, *request_, response_, token_, &field);
+    grpc::Status status = service_.process(context_, *request_, response_, token_, &field, id_);
     response_->set_request_id(id_);
     finish(status);
   }
@@ -275,7 +275,7 @@ class StreamCall final : public grpc::ServerBidiReactor<v1::IntersectRequest, v1
     }
     auto resp = std::make_unique<v1::IntersectResponse>();
     std::string field;
-    const grpc::Status status = service_.process(context_, job->request, resp.get(), job->token, &field);
+    const grpc::Status status = service_.process(context_, job->request, resp.get(), job->token, &field, job->id);
     resp->set_request_id(job->id);
     if (!status.ok()) {
       resp->clear_result();
@@ -399,7 +399,8 @@ grpc::ServerUnaryReactor* IntersectorService::GetInfo(grpc::CallbackServerContex
 
 grpc::Status IntersectorService::process(grpc::CallbackServerContext* context, const v1::IntersectRequest& request,
                                          v1::IntersectResponse* response, CancellationToken& token,
-                                         std::string* errorField) {
+                                         std::string* errorField, const std::string& id) {
+  response->set_request_id(id);  // first: the response cap below counts it
   const auto t0 = std::chrono::steady_clock::now();
   ValidatedRequest v;
   try {
@@ -454,6 +455,24 @@ grpc::Status IntersectorService::process(grpc::CallbackServerContext* context, c
     v1::OutputFile* file = response->add_files();
     file->set_format(f);
     file->set_data(std::move(os).str());
+  }
+  if (const std::size_t bytes = response->ByteSizeLong(); bytes > config_.limits.maxResponseBytes) {
+    // Never a transport error on the client's side: a clean incomplete answer that says why.
+    v1::Result* r = response->mutable_result();
+    const std::size_t curves = static_cast<std::size_t>(r->curves_size()), unresolved = static_cast<std::size_t>(r->unresolved_size());
+    r->clear_curves();
+    r->clear_isolated_points();
+    r->clear_overlaps();
+    r->clear_unresolved();
+    response->clear_files();
+    r->set_status("incomplete");
+    std::string why = "response too large: " + std::to_string(bytes) + " bytes exceed this server's limit of " +
+                      std::to_string(config_.limits.maxResponseBytes) + " (--max-response-bytes); " +
+                      std::to_string(curves) + " curves, " + std::to_string(unresolved) +
+                      " unresolved boxes and the files were dropped (use a coarser tolerance, fewer formats, or "
+                      "IntersectStream on smaller pieces)";
+    if (!r->status_reason().empty()) why += "; " + r->status_reason();
+    r->set_status_reason(why);
   }
   return grpc::Status::OK;
 }

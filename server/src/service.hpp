@@ -106,7 +106,8 @@ class IntersectorService final : public v1::Intersector::CallbackService {
   /// Validates and intersects one pair, filling `response` (result and files). Never throws.
   /// On failure returns the status (with `errorField` set to the offending field, if any).
   grpc::Status process(grpc::CallbackServerContext* context, const v1::IntersectRequest& request,
-                       v1::IntersectResponse* response, CancellationToken& token, std::string* errorField);
+                       v1::IntersectResponse* response, CancellationToken& token, std::string* errorField,
+                       const std::string& id);
   /// One log line on stderr: method, id, sizes (degrees, bytes), status, ms (arrival to answer) and
   /// queue_ms (arrival until a worker took it).
   void logRequest(const char* method, const std::string& id, const std::string& peer,

@@ -135,6 +135,37 @@ TEST(Lifecycle, SigtermFinishesInFlightRefusesNewAndExitsZero) {
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
 }
 
+// The response cap: a server whose --max-response-bytes is the full answer's size returns it whole;
+// one byte less, a clean incomplete result (status OK on the transport) naming the cap.
+TEST(Lifecycle, ResponseCapAtAndOnePast) {
+  const auto c = zonotrace::readCaseFile(casePath("steinmetz-cylinders"));
+  std::size_t full = 0;
+  {
+    ServerProcess server;
+    v1::IntersectResponse r;
+    ASSERT_TRUE(callIntersect(*server.stub(), requestFromCase(c, "cap"), &r).ok());
+    ASSERT_EQ(r.result().status(), "complete");
+    full = r.ByteSizeLong();
+  }
+  {
+    ServerProcess server({"--max-response-bytes", std::to_string(full)});
+    v1::IntersectResponse r;
+    ASSERT_TRUE(callIntersect(*server.stub(), requestFromCase(c, "cap"), &r).ok());
+    EXPECT_EQ(r.result().status(), "complete");
+    EXPECT_EQ(r.result().curves_size(), 4);
+  }
+  {
+    ServerProcess server({"--max-response-bytes", std::to_string(full - 1)});
+    v1::IntersectResponse r;
+    const grpc::Status st = callIntersect(*server.stub(), requestFromCase(c, "cap"), &r);
+    ASSERT_TRUE(st.ok()) << st.error_message();
+    EXPECT_EQ(r.result().status(), "incomplete");
+    EXPECT_EQ(r.result().curves_size(), 0);
+    EXPECT_NE(r.result().status_reason().find("response too large"), std::string::npos) << r.result().status_reason();
+    EXPECT_LE(r.ByteSizeLong(), full - 1);
+  }
+}
+
 // A second SIGTERM ends the grace period: with --shutdown-grace 60 and a request that would run for
 // seconds, the server cancels it and exits within a few seconds of the second signal.
 TEST(Lifecycle, SecondSigtermCancelsInFlightAndExits) {
