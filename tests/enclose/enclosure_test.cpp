@@ -264,6 +264,27 @@ TEST(NormalCone, ContainsSampledNormals) {
   EXPECT_GT(valid, 30);
 }
 
+// A rational re-parametrisation of a planar patch (weights λ^i μ^j, elevated) has one normal: the
+// cone must be (nearly) a ray, as the pairwise cone of the Bernstein coefficients of w·X_u − w_u·X
+// is; the ball bound of the two factors alone was 1e-2 wide or invalid on such nets.
+TEST(NormalCone, RationalPlaneIsARay) {
+  std::vector<Vec3> pts;
+  std::vector<double> w;
+  const double lam = 1.7, mu = 0.6;
+  for (int i = 0; i <= 2; ++i)
+    for (int j = 0; j <= 3; ++j) {
+      const double x = i / 2.0, y = j / 3.0;
+      pts.push_back({0.3 + x + 0.2 * y, -0.1 + 0.5 * x + y, 0.4 * x - 0.7 * y});  // a plane, skewed net
+      w.push_back(std::pow(lam, i) * std::pow(mu, j));
+    }
+  const BezierPatch P(2, 3, pts, w, "rational plane");
+  for (const ParamBox& b : {ParamBox{0, 1, 0, 1}, ParamBox{0.25, 0.5, 0.5, 0.75}}) {
+    const NormalCone c = normalCone(P.subPatch(b));
+    ASSERT_TRUE(c.valid);
+    EXPECT_LT(c.sinHalfAngle, 1e-6);
+  }
+}
+
 TEST(NormalCone, CrossingPlanesSeparatedTangentPlanesNot) {
   const BezierPatch A(1, 1, {{0, 0, 0}, {0, 1, 0}, {1, 0, 0}, {1, 1, 0}});
   const BezierPatch B(1, 1, {{0, 0, -1}, {0, 1, -1}, {0.2, 0, 1}, {0.2, 1, 1}});

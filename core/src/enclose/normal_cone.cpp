@@ -95,9 +95,8 @@ Ball combine(const Range& w, const Ball& Xd, const Range& wd, const Ball& X) {
   return out;
 }
 
-}  // namespace
 
-NormalCone normalCone(const BezierPatch& P) {
+NormalCone ballCone(const BezierPatch& P) {
   const int p = P.degreeU(), q = P.degreeV();
   const int rowLen = q + 1;
   // Errors of the exact net (the restriction of the input patch) against the stored one, on the
@@ -160,6 +159,151 @@ NormalCone normalCone(const BezierPatch& P) {
   cone.sinHalfAngle = up(rho / Interval(n0.lo()));
   cone.valid = cone.sinHalfAngle < 1;
   return cone;
+}
+
+// ---- The pairwise cone ----------------------------------------------------------------------
+// With the hodograph nets, S_u ∝ D_u = Σ_a β_a U_a and S_v ∝ D_v = Σ_b β'_b V_b with Bernstein
+// products β ≥ 0: for a polynomial piece U_a = p ΔX (the u-hodograph net) and V_b = q ΔX; for a
+// rational one, U are the Bernstein coefficients of w X_u − w_u X (degree (2p−1, 2q), see
+// generators), likewise V. Then D_u × D_v = Σ β_a β'_b (U_a × V_b) is a
+// nonnegative combination of the pairwise crosses, and every normal of the piece lies in their
+// convex cone. That cone is as wide as the normal's true turning over the piece (a planar piece
+// gives width 0), where the ball bound of D_u and D_v separately is wider by about 4/sin(angle
+// between S_u and S_v). It costs |U|·|V| crosses, so it is used up to kMaxPairwise.
+//
+// Rounding (u = 2^-53): each vector is formed in double from the stored net; its distance to the
+// vector of the exact net is at most eU = (net error terms) + 8u·(magnitudes of its terms). Each
+// cross c = fl(U × V) is within e_c = 4u|U||V| + eU|V| + |U|eV + eU·eV of the exact one (the
+// bounds are evaluated in double and scaled by 1 + 16u). For the axis a (any vector: the sum of
+// the unit crosses) the true angle to c's exact value is at most θ + δ, cos θ = a·c/(|a||c|)
+// lowered by 8u for its rounding, sin δ = e_c/|c|. The cone's cos is the smallest cos(θ + δ),
+// lowered by 8u; sinHalfAngle = √(1 − cos²) raised by 4u.
+constexpr std::size_t kMaxPairwise = 2048;
+constexpr double kU = std::numeric_limits<double>::epsilon() / 2;
+
+struct ErrVec {
+  Vec3 v{};
+  double err = 0;  // Euclidean distance to the exact net's vector, upper bound
+};
+
+double normD(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+double binomial(int n, int k) {
+  double r = 1;
+  for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
+  return r;
+}
+
+// The Bernstein coefficients of D_u (dir 0) or D_v (dir 1), with error bounds. Polynomial piece:
+// the hodograph net n·ΔX. Rational piece: D_u = w X_u − w_u X is a polynomial of degree
+// (2p−1, 2q) whose coefficient k is Σ_{a+c=k} ω_ac (w_c ΔX_a − Δw_a X_c), ω_ac = the Bernstein
+// product weights C(m,a)C(n,c)/C(m+n,k) per direction (they sum to 1: Vandermonde), so each
+// coefficient's error is at most the largest term error plus the rounding of the weights and sums.
+std::vector<ErrVec> generators(const BezierPatch& P, int dir, double eX, double eW) {
+  const int p = P.degreeU(), q = P.degreeV();
+  const int n = dir == 0 ? p : q;
+  const double s3 = 1.7320508075688774;
+  const auto X = [&](int i, int j) {
+    const Vec3& Q = P.point(i, j);
+    const double w = P.weight(i, j);
+    return P.isRational() ? Vec3{w * Q[0], w * Q[1], w * Q[2]} : Q;
+  };
+  // hodograph net (degree hp × hq)
+  const int hp = dir == 0 ? p - 1 : p, hq = dir == 0 ? q : q - 1;
+  std::vector<Vec3> dX;
+  std::vector<double> dW, edX;
+  for (int i = 0; i <= hp; ++i)
+    for (int j = 0; j <= hq; ++j) {
+      const int i1 = dir == 0 ? i + 1 : i, j1 = dir == 0 ? j : j + 1;
+      const Vec3 x0 = X(i, j), x1 = X(i1, j1);
+      const Vec3 d{n * (x1[0] - x0[0]), n * (x1[1] - x0[1]), n * (x1[2] - x0[2])};
+      dX.push_back(d);
+      dW.push_back(n * (P.weight(i1, j1) - P.weight(i, j)));
+      edX.push_back(8 * kU * normD(d) + 2 * s3 * n * eX);
+    }
+  std::vector<ErrVec> out;
+  if (!P.isRational()) {
+    for (std::size_t k = 0; k < dX.size(); ++k) out.push_back({dX[k], edX[k] * (1 + 16 * kU)});
+    return out;
+  }
+  const int K1 = hp + p, K2 = hq + q;
+  for (int k1 = 0; k1 <= K1; ++k1)
+    for (int k2 = 0; k2 <= K2; ++k2) {
+      Vec3 sum{0, 0, 0};
+      double maxErr = 0, mag = 0;
+      for (int a1 = std::max(0, k1 - p); a1 <= std::min(hp, k1); ++a1)
+        for (int a2 = std::max(0, k2 - q); a2 <= std::min(hq, k2); ++a2) {
+          const int c1 = k1 - a1, c2 = k2 - a2;
+          const double om = binomial(hp, a1) * binomial(p, c1) / binomial(K1, k1) * binomial(hq, a2) * binomial(q, c2) /
+                            binomial(K2, k2);
+          const std::size_t ai = static_cast<std::size_t>(a1 * (hq + 1) + a2);
+          const double w = P.weight(c1, c2);
+          const Vec3 xc = X(c1, c2);
+          const double nxc = normD(xc), ndX = normD(dX[ai]);
+          for (std::size_t c = 0; c < 3; ++c) sum[c] += om * (w * dX[ai][c] - dW[ai] * xc[c]);
+          const double err = eW * (ndX + edX[ai]) + std::fabs(w) * edX[ai] + 2 * n * eW * (nxc + s3 * eX) +
+                             std::fabs(dW[ai]) * s3 * eX + 8 * kU * (std::fabs(w) * ndX + std::fabs(dW[ai]) * nxc);
+          maxErr = std::max(maxErr, err);
+          mag += om * (std::fabs(w) * ndX + std::fabs(dW[ai]) * nxc);
+        }
+      // Weights and the sum rounded: at most (terms + 8)·u relative to the magnitude sum (terms ≤ 625).
+      out.push_back({sum, (maxErr + 640 * kU * mag) * (1 + 16 * kU)});
+    }
+  return out;
+}
+
+NormalCone pairwiseCone(const BezierPatch& P) {
+  NormalCone cone;  // invalid
+  const int p = P.degreeU(), q = P.degreeV();
+  const bool rational = P.isRational();
+  const std::size_t nu = rational ? static_cast<std::size_t>(2 * p * (2 * q + 1)) : static_cast<std::size_t>(p * (q + 1));
+  const std::size_t nv = rational ? static_cast<std::size_t>((2 * p + 1) * 2 * q) : static_cast<std::size_t>((p + 1) * q);
+  if (nu * nv > kMaxPairwise) return cone;
+  const double eX = P.isRational() ? P.homogeneousErrorBound() : P.subdivisionErrorBound();
+  const double eW = P.weightErrorBound();
+  const std::vector<ErrVec> U = generators(P, 0, eX, eW), V = generators(P, 1, eX, eW);
+  struct Cross {
+    Vec3 c;
+    double n, e;
+  };
+  std::vector<Cross> cs;
+  cs.reserve(nu * nv);
+  Vec3 axis{0, 0, 0};
+  for (const ErrVec& a : U) {
+    const double na = normD(a.v);
+    for (const ErrVec& b : V) {
+      const Vec3 c{a.v[1] * b.v[2] - a.v[2] * b.v[1], a.v[2] * b.v[0] - a.v[0] * b.v[2], a.v[0] * b.v[1] - a.v[1] * b.v[0]};
+      const double nb = normD(b.v), nc = normD(c);
+      const double e = (4 * kU * na * nb + a.err * nb + na * b.err + a.err * b.err) * (1 + 16 * kU);
+      if (!(nc > e) || !std::isfinite(nc)) return cone;  // a cross whose direction is not known
+      cs.push_back({c, nc, e});
+      for (std::size_t k = 0; k < 3; ++k) axis[k] += c[k] / nc;
+    }
+  }
+  const double nAxis = normD(axis);
+  if (!(nAxis > 0) || !std::isfinite(nAxis)) return cone;
+  double cosMin = 1;
+  for (const Cross& x : cs) {
+    const double cosT = (axis[0] * x.c[0] + axis[1] * x.c[1] + axis[2] * x.c[2]) / (nAxis * x.n) - 8 * kU;
+    if (!(cosT > 0)) return cone;
+    const double sinT = std::sqrt(std::max(0.0, 1 - cosT * cosT)) + 4 * kU;
+    const double sinD = x.e / x.n, cosD = std::sqrt(std::max(0.0, 1 - sinD * sinD)) - 4 * kU;
+    cosMin = std::min(cosMin, cosT * cosD - sinT * sinD - 8 * kU);
+    if (!(cosMin > 0)) return cone;
+  }
+  cone.axis = axis;
+  cone.sinHalfAngle = std::min(1.0, std::sqrt(std::max(0.0, 1 - cosMin * cosMin)) * (1 + 4 * kU) + 4 * kU);
+  cone.valid = cone.sinHalfAngle < 1;
+  return cone;
+}
+
+}  // namespace
+
+NormalCone normalCone(const BezierPatch& P) {
+  const NormalCone ball = ballCone(P);
+  const NormalCone pair = pairwiseCone(P);
+  if (pair.valid && (!ball.valid || pair.sinHalfAngle < ball.sinHalfAngle)) return pair;
+  return ball;
 }
 
 bool conesSeparated(const NormalCone& a, const NormalCone& b) {

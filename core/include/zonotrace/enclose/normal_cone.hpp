@@ -16,6 +16,14 @@
 // weight error bounds. The separation test uses an outward-rounded lower bound of the angle
 // between the axes and upper bounds of the half-angles (libm's atan2/asin within 2 ulps).
 //
+// A second, usually tighter cone (normal_cone.cpp, pairwiseCone): D_u and D_v are nonnegative
+// combinations of their Bernstein coefficients (the hodograph nets; for rational pieces those of
+// w X_u − w_u X, degree (2p−1, 2q)), so D_u × D_v lies in the convex cone of the pairwise
+// crosses; its half-angle is bounded in double with a priori error terms (stated there). It is
+// exact for planar pieces and as wide as the normal's turning otherwise; normalCone returns the
+// narrower of the two valid cones (each contains every normal), the pairwise one only up to
+// 2048 crosses.
+//
 // Two pieces whose cones, taken as lines (±n), are separated — the angle between the axes
 // exceeds the sum of the half-angles — are everywhere transversal (no tangency) and can
 // contain no closed intersection loop (Sederberg & Meyers 1988: a closed loop on both
