@@ -92,13 +92,13 @@ INSTANTIATE_TEST_SUITE_P(AllCases, SoundnessOnCase, ::testing::ValuesIn(testing:
                            return s;
                          });
 
-// The close-but-disjoint case is proven empty: with stopAtRegular (no pair is regular near
-// the apex) and a fine leaf size the search discards every pair.
+// The close-but-disjoint case is proven empty: searched to a fine leaf size (not stopping at
+// Regular pairs, which the normal cones may prove near the gap) the search discards every pair.
 TEST(Search, DisjointGapProvenEmpty) {
   const IntersectionCase c = readCaseFile(std::string(ZT_CASES_DIR) + "/disjoint-gap-1e-6.json");
   SearchOptions opt;
   opt.tolerance = c.tolerance;
-  opt.stopAtRegular = true;
+  opt.stopAtRegular = false;
   opt.leafSize = std::ldexp(1.0, -12);
   const SearchResult r = findCandidatePairs(c.a, c.b, opt);
   EXPECT_TRUE(r.complete);
