@@ -11,7 +11,9 @@
 #include <BRepAlgoAPI_Section.hxx>
 #include <BRepBndLib.hxx>
 #include <Bnd_Box.hxx>
+#include <BRepBuilderAPI_MakeVertex.hxx>
 #include <BRepBuilderAPI_Transform.hxx>
+#include <BRepExtrema_DistShapeShape.hxx>
 #include <BRep_Tool.hxx>
 #include <GCPnts_AbscissaPoint.hxx>
 #include <GCPnts_QuasiUniformDeflection.hxx>
@@ -319,11 +321,30 @@ TEST_P(TwoModels, MatchesBRepAlgoAPISection) {
     };
     double worstOurs = 0, worstTheirs = 0, worstOursEnd = 0, worstTheirsEnd = 0;
     std::string worstWhere = "-";
+    // The Section's edges are approximations (Approximation(true)) with their own error: where one
+    // of our points is farther than 10 tol from them, OCCT's own distance decides — the point
+    // counts as agreeing if it lies within tol of both shapes (BRepExtrema_DistShapeShape).
+    int offEdgesOnShapes = 0;
+    double worstOffShape = 0;
+    const auto onBothShapes = [&](const Point3& p) {
+      const TopoDS_Vertex v = BRepBuilderAPI_MakeVertex(gp_Pnt(p[0], p[1], p[2]));
+      double d = 0;
+      for (const TopoDS_Shape* s : {&model::occtShape(m), &moved}) {
+        BRepExtrema_DistShapeShape dss(v, *s);
+        d = std::max(d, dss.IsDone() ? dss.Value() : 1e300);
+      }
+      worstOffShape = std::max(worstOffShape, d);
+      return d <= run.tol;
+    };
     for (std::size_t ci = 0; ci < curves.size(); ++ci) {
       const auto& c = curves[ci];
       const std::size_t step = std::max<std::size_t>(1, c.points.size() / 50);
       for (std::size_t k = 0; k < c.points.size(); k = (k + step < c.points.size() || k + 1 == c.points.size()) ? k + step : c.points.size() - 1) {
-        const double d = distToEdges(sectionEdges, c.points[k]);
+        double d = distToEdges(sectionEdges, c.points[k]);
+        if (d >= 10 * run.tol && onBothShapes(c.points[k])) {
+          ++offEdgesOnShapes;
+          d = 0;
+        }
         double& w = nearEnd(c.points[k]) || k == 0 || k + 1 == c.points.size() ? worstOursEnd : worstOurs;
         if (d > w) {
           w = d;
@@ -336,7 +357,8 @@ TEST_P(TwoModels, MatchesBRepAlgoAPISection) {
       (nearEnd(p) ? worstTheirsEnd : worstTheirs) = std::max(nearEnd(p) ? worstTheirsEnd : worstTheirs, d);
     }
     std::cout << "  worst distance ours->OCCT " << worstOurs << " (at trim ends " << worstOursEnd << ", " << worstWhere << "), OCCT->ours "
-              << worstTheirs << " (at trim ends " << worstTheirsEnd << ")\n";
+              << worstTheirs << " (at trim ends " << worstTheirsEnd << "); " << offEdgesOnShapes
+              << " of our points > 10 tol from the Section's edges lie on both shapes (worst " << worstOffShape << ")\n";
     EXPECT_LT(worstOurs, 10 * run.tol) << batch::toString(engine);
     EXPECT_LT(worstTheirs, 10 * run.tol) << batch::toString(engine);
     EXPECT_LT(worstOursEnd, 2e-3) << batch::toString(engine);

@@ -41,3 +41,41 @@ TEST(RequestLimits, TimeLimitAndBudgetEndIncompleteWithTheirReason) {
   EXPECT_GT(timedOut, 0) << "no generated pair reached a 20 ms limit: the test no longer exercises it";
   EXPECT_GT(budgeted, 0);
 }
+
+// The output limits at the limit and one past it, on generated pairs with a complete answer: with
+// maxCurves (maxVertices) equal to the answer's count the result is the same complete answer; one
+// less, Incomplete ("output limit") with only what fits.
+TEST(RequestLimits, OutputLimitsAtAndOnePast) {
+  int checked = 0;
+  for (zts::Family f : {zts::Family::LoopBesideLine, zts::Family::TwoLoops, zts::Family::TinyLoop}) {
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      const zts::AdversarialPair pr = zts::generate(f, seed);
+      zt::IntersectOptions o;
+      o.tolerance = pr.tolerance;
+      const zt::IntersectionResult full = zt::intersect(pr.a, pr.b, o);
+      if (full.status != zt::ResultStatus::Complete || full.curves.empty()) continue;
+      std::size_t vertices = 0;
+      for (const auto& c : full.curves) vertices += c.points.size();
+      const std::string id = std::string(zts::familyName(f)) + ":" + std::to_string(seed);
+      o.maxCurves = full.curves.size();
+      o.maxVertices = vertices;
+      const zt::IntersectionResult at = zt::intersect(pr.a, pr.b, o);
+      EXPECT_EQ(at.status, zt::ResultStatus::Complete) << id << ": " << at.statusReason;
+      EXPECT_EQ(at.curves.size(), full.curves.size()) << id;
+      o.maxCurves = full.curves.size() - 1;
+      const zt::IntersectionResult pastC = zt::intersect(pr.a, pr.b, o);
+      EXPECT_EQ(pastC.status, zt::ResultStatus::Incomplete) << id;
+      EXPECT_NE(pastC.statusReason.find("output limit"), std::string::npos) << id << ": " << pastC.statusReason;
+      EXPECT_LE(pastC.curves.size(), o.maxCurves) << id;
+      o.maxCurves = full.curves.size();
+      o.maxVertices = vertices - 1;
+      const zt::IntersectionResult pastV = zt::intersect(pr.a, pr.b, o);
+      EXPECT_EQ(pastV.status, zt::ResultStatus::Incomplete) << id;
+      std::size_t written = 0;
+      for (const auto& c : pastV.curves) written += c.points.size();
+      EXPECT_LE(written, vertices - 1) << id;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 6) << "too few generated pairs came out complete to test the limits";
+}

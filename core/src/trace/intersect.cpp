@@ -307,7 +307,8 @@ class Tracer {
   void addCurve(TracedCurve c) {
     if (c.q.empty() || outputFull || duplicates(c)) return;
     vertexCount += c.q.size();
-    if (curves.size() + 1 > kMaxResultCurves || vertexCount > kMaxResultVertices) {
+    // Guard while tracing (pieces still to be merged count): twice the output limits.
+    if (curves.size() + 1 > 2 * opt.maxCurves || vertexCount > 2 * opt.maxVertices) {
       outputFull = true;
       incomplete("output limit (too many curves or vertices)");
       return;
@@ -369,7 +370,16 @@ class Tracer {
       const Param4& q = (!c.ends.empty() && c.ends.front().empty()) ? c.q.front() : c.q.back();  // the end that stopped
       res.unresolved.push_back({{q[0], q[0], q[1], q[1]}, {q[2], q[2], q[3], q[3]}, c.problem});
     }
-    for (const auto& c : curves) res.curves.push_back(toResultCurve(A, B, c));
+    // The output limits, on what is written: whole curves beyond them are dropped and said.
+    std::size_t written = 0;
+    for (const auto& c : curves) {
+      if (res.curves.size() + 1 > opt.maxCurves || written + c.q.size() > opt.maxVertices) {
+        incomplete("output limit (too many curves or vertices)");
+        break;
+      }
+      written += c.q.size();
+      res.curves.push_back(toResultCurve(A, B, c));
+    }
     // A touching point on a traced curve is part of that curve, not an isolated point.
     refreshCover();
     SpatialCover linesOnly;

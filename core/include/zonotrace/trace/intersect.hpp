@@ -47,6 +47,9 @@
 namespace zonotrace {
 
 inline constexpr double kDefaultTolerance = 1e-6;
+/// Default output limits (IntersectOptions::maxCurves / maxVertices).
+inline constexpr std::size_t kMaxResultCurves = 20'000;
+inline constexpr std::size_t kMaxResultVertices = 2'000'000;
 
 struct IntersectOptions {
   double tolerance = kDefaultTolerance;   ///< absolute 3D distance, > 0
@@ -57,12 +60,13 @@ struct IntersectOptions {
   /// expiry the result is Incomplete ("time limit") with the undecided pairs listed.
   double timeLimit = 0;
   const CancellationToken* cancel = nullptr;
+  /// Output limits: a result whose curves (after merging) would number more than maxCurves, or
+  /// hold more than maxVertices vertices, is Incomplete ("output limit") with the curves that
+  /// fit; tracing stops once twice the limits are traced, so a pair can never grow its answer
+  /// (or its memory) without bound.
+  std::size_t maxCurves = kMaxResultCurves;
+  std::size_t maxVertices = kMaxResultVertices;
 };
-
-/// Output limits: a result with more curves or vertices than these stops tracing and is
-/// Incomplete ("output limit"), so a pair can never grow its answer without bound.
-inline constexpr std::size_t kMaxResultCurves = 20'000;
-inline constexpr std::size_t kMaxResultVertices = 2'000'000;
 
 /// The tolerance floor, relative to the patches' size: below kMinRelativeTolerance × D (D the
 /// diagonal of the box holding both control nets) a distance is a few ulps of the coordinates,
