@@ -176,7 +176,7 @@ NormalCone ballCone(const BezierPatch& P) {
 // cross c = fl(U × V) is within e_c = 4u|U||V| + eU|V| + |U|eV + eU·eV of the exact one (the
 // bounds are evaluated in double and scaled by 1 + 16u). For the axis a (any vector: the sum of
 // the unit crosses) the true angle to c's exact value is at most θ + δ, cos θ = a·c/(|a||c|)
-// lowered by 8u for its rounding, sin δ = e_c/|c|. The cone's cos is the smallest cos(θ + δ),
+// lowered by 16u for its rounding, sin δ = e_c/|c| raised by 8u. The cone's cos is the smallest cos(θ + δ),
 // lowered by 8u; sinHalfAngle = √(1 − cos²) raised by 4u.
 constexpr std::size_t kMaxPairwise = 2048;
 constexpr double kU = std::numeric_limits<double>::epsilon() / 2;
@@ -219,7 +219,9 @@ std::vector<ErrVec> generators(const BezierPatch& P, int dir, double eX, double 
       const Vec3 d{n * (x1[0] - x0[0]), n * (x1[1] - x0[1]), n * (x1[2] - x0[2])};
       dX.push_back(d);
       dW.push_back(n * (P.weight(i1, j1) - P.weight(i, j)));
-      edX.push_back(8 * kU * normD(d) + 2 * s3 * n * eX);
+      // Rounding of the difference and the factor n; for a rational net also of X = w·Q itself.
+      const double formX = P.isRational() ? 2 * n * kU * (normD(x0) + normD(x1)) : 0.0;
+      edX.push_back(8 * kU * normD(d) + 2 * s3 * n * eX + formX);
     }
   std::vector<ErrVec> out;
   if (!P.isRational()) {
@@ -242,7 +244,7 @@ std::vector<ErrVec> generators(const BezierPatch& P, int dir, double eX, double 
           const double nxc = normD(xc), ndX = normD(dX[ai]);
           for (std::size_t c = 0; c < 3; ++c) sum[c] += om * (w * dX[ai][c] - dW[ai] * xc[c]);
           const double err = eW * (ndX + edX[ai]) + std::fabs(w) * edX[ai] + 2 * n * eW * (nxc + s3 * eX) +
-                             std::fabs(dW[ai]) * s3 * eX + 8 * kU * (std::fabs(w) * ndX + std::fabs(dW[ai]) * nxc);
+                             std::fabs(dW[ai]) * (s3 * eX + 2 * kU * nxc) + 8 * kU * (std::fabs(w) * ndX + std::fabs(dW[ai]) * nxc);
           maxErr = std::max(maxErr, err);
           mag += om * (std::fabs(w) * ndX + std::fabs(dW[ai]) * nxc);
         }
@@ -284,10 +286,11 @@ NormalCone pairwiseCone(const BezierPatch& P) {
   if (!(nAxis > 0) || !std::isfinite(nAxis)) return cone;
   double cosMin = 1;
   for (const Cross& x : cs) {
-    const double cosT = (axis[0] * x.c[0] + axis[1] * x.c[1] + axis[2] * x.c[2]) / (nAxis * x.n) - 8 * kU;
+    // cos θ of the computed vectors: the dot (≤ 3u·|a||c|), the two norms and the quotient round.
+    const double cosT = (axis[0] * x.c[0] + axis[1] * x.c[1] + axis[2] * x.c[2]) / (nAxis * x.n) - 16 * kU;
     if (!(cosT > 0)) return cone;
     const double sinT = std::sqrt(std::max(0.0, 1 - cosT * cosT)) + 4 * kU;
-    const double sinD = x.e / x.n, cosD = std::sqrt(std::max(0.0, 1 - sinD * sinD)) - 4 * kU;
+    const double sinD = std::min(1.0, x.e / x.n * (1 + 8 * kU)), cosD = std::sqrt(std::max(0.0, 1 - sinD * sinD)) - 4 * kU;
     cosMin = std::min(cosMin, cosT * cosD - sinT * sinD - 8 * kU);
     if (!(cosMin > 0)) return cone;
   }

@@ -241,7 +241,9 @@ double intersectionSupport(const Enclosure& ea, const Enclosure& eb, const Vec3&
     double slack = 0;
     for (std::size_t k = 0; k < 3; ++k)
       slack += 2 * kEps * std::fabs(rest[k]) * std::max(std::fabs(xb.lo[k]), std::fabs(xb.hi[k]));
-    return support(ea, d) + support(eb, rest) + slack;
+    // The two supports may be large with opposite signs (a, b ~ 1/sin angle): their sum's rounding.
+    const double sa = support(ea, d), sb = support(eb, rest);
+    return sa + sb + slack + 2 * kEps * (std::fabs(sa) + std::fabs(sb) + slack);
   };
   h = std::min(h, split(a * nA + c * t));
   h = std::min(h, split(a * nA));
