@@ -144,6 +144,17 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
     bool accepted = false;
     while (!accepted) {
       if (h < hMin) {
+        // Stalled on a domain edge: the curve leaves the domain here (the corrector cannot step
+        // across the edge). Ending it there is safe: the certificate still matches every leaf's
+        // crossings, so a curve that in fact went on would leave a root unmatched and be seeded.
+        for (int k = 0; k < 4; ++k) {
+          const double x = q[static_cast<std::size_t>(k)];
+          if (std::fabs(x) <= kEdgeSnap || std::fabs(x - 1) <= kEdgeSnap) {
+            res.end = EndKind::Boundary;
+            res.label = edgeLabel(k, std::fabs(x) <= kEdgeSnap ? 0 : 1);
+            return res;
+          }
+        }
         res.end = EndKind::Stalled;
         return res;
       }
