@@ -29,6 +29,7 @@ TracedCurve traceBranch(const MarchContext& ctx, const Param4& seed, const Vec3&
   out.q.assign(bwd.q.rbegin(), bwd.q.rend());
   out.q.insert(out.q.end(), fwd.q.begin() + 1, fwd.q.end());
   out.ends = {bwd.label, fwd.label};
+  keepApproachOnCollapsedEdges(ctx, out.q);
   for (const MarchResult* m : {&bwd, &fwd})
     if (m->end == EndKind::Stalled || m->end == EndKind::Cancelled) {
       out.complete = false;

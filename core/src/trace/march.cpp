@@ -86,6 +86,34 @@ bool cancelled(const MarchContext& c) { return c.cancel != nullptr && c.cancel->
 
 }  // namespace
 
+// True if the boundary edge of P with parameter `dir` (0: u, 1: v) fixed at `bound` is one point
+// to within a thousandth of the tolerance (its control polygon is that short).
+bool edgeCollapsed(const BezierPatch& P, int dir, double bound, double tol) {
+  const int p = P.degreeU(), q = P.degreeV();
+  const int n = dir == 0 ? q : p;
+  double length = 0;
+  for (int k = 0; k < n; ++k) {
+    const Vec3 a = dir == 0 ? P.point(bound == 0 ? 0 : p, k) : P.point(k, bound == 0 ? 0 : q);
+    const Vec3 b = dir == 0 ? P.point(bound == 0 ? 0 : p, k + 1) : P.point(k + 1, bound == 0 ? 0 : q);
+    length += norm(b - a);
+  }
+  return length <= 1e-3 * tol;
+}
+
+void keepApproachOnCollapsedEdges(const MarchContext& ctx, std::vector<Param4>& q) {
+  if (q.size() < 2) return;
+  for (const bool front : {true, false}) {
+    Param4& e = front ? q.front() : q.back();
+    const Param4& next = front ? q[1] : q[q.size() - 2];
+    for (int k = 0; k < 4; ++k) {
+      const double x = e[static_cast<std::size_t>(k)];
+      const double bound = std::fabs(x) <= kEdgeSnap ? 0 : (std::fabs(x - 1) <= kEdgeSnap ? 1 : -1);
+      if (bound < 0 || !edgeCollapsed(k < 2 ? ctx.A : ctx.B, k % 2, bound, ctx.tol)) continue;
+      e[static_cast<std::size_t>(k ^ 1)] = next[static_cast<std::size_t>(k ^ 1)];
+    }
+  }
+}
+
 std::string edgeLabel(int index, double bound) {
   static const char* names[4] = {"a:u=", "a:v=", "b:s=", "b:t="};
   return std::string(names[index]) + (bound == 0 ? "0" : "1");
@@ -197,7 +225,15 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
           h *= 0.5;
           continue;
         }
-        const Param4 qc = clampToDomain(r.q);
+        Param4 qc = clampToDomain(r.q);
+        // On a collapsed edge (a pole, an apex: the whole edge is one 3D point) every value of the
+        // free coordinate solves the edge system, and Newton may drift along it: keep the value
+        // the curve arrives with (the clip interpolation), so the polyline stays monotone there.
+        {
+          const int freeIndex = kBest ^ 1;  // u <-> v on A, s <-> t on B
+          if (edgeCollapsed(kBest < 2 ? c.A : c.B, kBest % 2, bound, c.tol))
+            qc[static_cast<std::size_t>(freeIndex)] = std::clamp(q0[static_cast<std::size_t>(freeIndex)], 0.0, 1.0);
+        }
         if (norm(midpointAt(c, qc) - P) < 1e-13) {  // already on that edge
           res.q.back() = qc;
           res.end = EndKind::Boundary;

@@ -51,6 +51,15 @@ MarchResult march(const MarchContext& ctx, const Param4& start, const Vec3& dir,
 /// Unit curve direction at q in the given mode (zero if undefined there).
 Vec3 curveDirection(const MarchContext& ctx, const Param4& q, MarchMode mode);
 
+/// True if the boundary edge of P with parameter `dir` (0: u, 1: v) fixed at `bound` (0 or 1) is
+/// one point to within a thousandth of `tol` (a pole, an apex).
+bool edgeCollapsed(const BezierPatch& P, int dir, double bound, double tol);
+
+/// An end of the polyline q on a collapsed edge takes the free coordinate of its neighbour: every
+/// value names the same 3D point, and the neighbour's keeps the polyline from sweeping along the
+/// edge in parameter space (where its crossings of leaf boundaries would not be the curve's).
+void keepApproachOnCollapsedEdges(const MarchContext& ctx, std::vector<Param4>& q);
+
 /// "a:u=0" … "b:t=1" for coordinate index 0..3 and bound 0/1.
 std::string edgeLabel(int index, double bound);
 
