@@ -16,9 +16,7 @@ inline CLI::Validator countOption() {
         std::uint64_t v = 0;
         const char* end = text.data() + text.size();
         const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-        if (text.empty() || ec == std::errc::result_out_of_range)
-          return "must be an integer in 1..18446744073709551615, got '" + text + "'";
-        if (ec != std::errc() || ptr != end || v == 0)
+        if (text.empty() || ec != std::errc() || ptr != end || v == 0)  // also out of range
           return "must be an integer in 1..18446744073709551615, got '" + text + "'";
         return "";
       },

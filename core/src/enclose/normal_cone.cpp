@@ -188,11 +188,6 @@ struct ErrVec {
 
 double normD(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 
-double binomial(int n, int k) {
-  double r = 1;
-  for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
-  return r;
-}
 
 // The Bernstein coefficients of D_u (dir 0) or D_v (dir 1), with error bounds. Polynomial piece:
 // the hodograph net n·ΔX. Rational piece: D_u = w X_u − w_u X is a polynomial of degree
@@ -229,6 +224,19 @@ std::vector<ErrVec> generators(const BezierPatch& P, int dir, double eX, double 
     return out;
   }
   const int K1 = hp + p, K2 = hq + q;
+  // Pascal's triangle up to the product degree (exact in double for degree ≤ 48 < 2^53 range).
+  const int maxN = std::max(K1, K2);
+  std::vector<std::vector<double>> C(static_cast<std::size_t>(maxN + 1));
+  for (int m = 0; m <= maxN; ++m) {
+    C[static_cast<std::size_t>(m)].assign(static_cast<std::size_t>(m + 1), 1.0);
+    for (int k = 1; k < m; ++k)
+      C[static_cast<std::size_t>(m)][static_cast<std::size_t>(k)] =
+          C[static_cast<std::size_t>(m - 1)][static_cast<std::size_t>(k - 1)] + C[static_cast<std::size_t>(m - 1)][static_cast<std::size_t>(k)];
+  }
+  const auto binomial = [&](int m, int k) { return C[static_cast<std::size_t>(m)][static_cast<std::size_t>(k)]; };
+  std::vector<Vec3> net;  // X = w·Q once
+  for (int i = 0; i <= p; ++i)
+    for (int j = 0; j <= q; ++j) net.push_back(X(i, j));
   for (int k1 = 0; k1 <= K1; ++k1)
     for (int k2 = 0; k2 <= K2; ++k2) {
       Vec3 sum{0, 0, 0};
@@ -240,7 +248,7 @@ std::vector<ErrVec> generators(const BezierPatch& P, int dir, double eX, double 
                             binomial(K2, k2);
           const std::size_t ai = static_cast<std::size_t>(a1 * (hq + 1) + a2);
           const double w = P.weight(c1, c2);
-          const Vec3 xc = X(c1, c2);
+          const Vec3& xc = net[static_cast<std::size_t>(c1 * (q + 1) + c2)];
           const double nxc = normD(xc), ndX = normD(dX[ai]);
           for (std::size_t c = 0; c < 3; ++c) sum[c] += om * (w * dX[ai][c] - dW[ai] * xc[c]);
           const double err = eW * (ndX + edX[ai]) + std::fabs(w) * edX[ai] + 2 * n * eW * (nxc + s3 * eX) +

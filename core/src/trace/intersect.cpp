@@ -111,6 +111,7 @@ struct LeafRecord {
   bool seeded = false;                          // the centre seed was tried
   std::size_t origin = 0;                       // the first-level leaf it descends from
   double parentTube = kNoTube;                  // the parent's tube ratio (tubeThinning)
+  double tube = kNoTube;                        // its own, once measured
 };
 
 constexpr std::size_t kNone = static_cast<std::size_t>(-1);
@@ -655,7 +656,7 @@ class Tracer {
     const double size = std::min(ea.box.diameter(), eb.box.diameter());
     const double halfWidth = cover.tubeHalfWidth(ea, eb, tangential, opt.tolerance);
     const double ratio = halfWidth / std::max(size, 1e-300);
-    refineTube = ratio;
+    L.tube = ratio;
     // Once the tube is a fraction of the tolerance thin, only the pieces' length along the curve
     // (longer than a chord) stands between them and the cover: a few more levels close it.
     return L.parentTube == kNoTube || ratio * kTubeShrink <= L.parentTube || halfWidth <= 0.25 * opt.tolerance;
@@ -746,8 +747,7 @@ class Tracer {
     }
     if (!sr.complete) incomplete("refinement search stopped (work budget or cancellation)");
     currentOrigin = leaves[i].origin;
-    currentTube = refineTube;
-    refineTube = kNoTube;
+    currentTube = leaves[i].tube;
     for (const Leaf& l : sr.leaves) {
       if (l.kind != LeafKind::Overlap && l.kind != LeafKind::Unresolved && l.pair.a == pair.a && l.pair.b == pair.b) {
         report(i, "refinement made no progress");
@@ -772,7 +772,6 @@ class Tracer {
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   std::size_t currentOrigin = kNone;  // while refining: the refined leaf's origin
   double currentTube = kNoTube;       // while refining: the refined leaf's tube ratio
-  double refineTube = kNoTube;        // set by tubeThinning for the refinement that follows
   std::vector<char> reportedOrigins;
   double overlapScale = 0;
   bool stopped = false, verified = false;
