@@ -88,13 +88,16 @@ Zonotope3 fitZonotope(const BezierPatch& piece, const ZonotopeFitOptions& option
   makeBasis(p, maxOrder, bu);
   makeBasis(q, maxOrder, bv);
 
-  // Terms (k,l), (0,0) is the centre.
+  // Terms (k,l), (0,0) is the centre, in order of total degree, u before v: the first two
+  // generators are the u and v terms (the tangent parallelogram), which zonotopesDisjoint and
+  // normalThickness rely on.
   struct Term { int k, l; };
   Term terms[kMaxZonotopeGenerators];
   int T = 0;
-  for (int l = 0; l <= bv.order; ++l)
-    for (int k = 0; k <= bu.order; ++k) {
-      if (k == 0 && l == 0) continue;
+  for (int total = 1; total <= bu.order + bv.order; ++total)
+    for (int l = 0; l <= bv.order; ++l) {
+      const int k = total - l;
+      if (k < 0 || k > bu.order) continue;
       if (k + l > options.maxTotalDegree) continue;
       if (maxOrder == 1 && k == 1 && l == 1 && !options.bilinearOnlyAtOrder1) continue;
       if (T < kMaxZonotopeGenerators) terms[T++] = {k, l};
@@ -293,6 +296,21 @@ bool zonotopesDisjoint(const Zonotope3& a, const Zonotope3& b) {
       if (separates(D, cross(D.g[i], D.g[j]))) return true;
     }
   return false;
+}
+
+double normalThickness(const Enclosure& e, double fallback) {
+  if (e.kind != BounderKind::Zonotope || e.zono.count < 2) return fallback;
+  const Zonotope3& z = e.zono;
+  const Vec3 n = cross(z.gen[0], z.gen[1]);
+  const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (!(len > 0)) return fallback;
+  double t = 0;
+  for (int k = 2; k < z.count; ++k) {
+    const Vec3& g = z.gen[static_cast<std::size_t>(k)];
+    t += std::fabs(n[0] * g[0] + n[1] * g[1] + n[2] * g[2]);
+  }
+  for (std::size_t c = 0; c < 3; ++c) t += std::fabs(n[c]) * z.radius[c];
+  return t / len;
 }
 
 bool provablyDisjoint(const Enclosure& a, const Enclosure& b) {

@@ -81,6 +81,7 @@ struct Piece {
   Enclosure enc;
   double diameter = 0;   // control-net box diagonal
   double minEdge = 0;    // shortest corner-to-corner boundary chord (3D)
+  double thickness = 0;  // enclosure extent along the piece's normal beyond its tangent parallelogram
   int splitDir = -1;     // 0: u, 1: v, -1: at leaf size
   int child[2] = {-1, -1};
   NormalCone cone;
@@ -152,7 +153,23 @@ class Search {
           continue;
         }
       }
-      const bool splitA = canA && (!canB || PA.diameter >= PB.diameter);
+      bool splitA = canA && (!canB || PA.diameter >= PB.diameter);
+      if (opt_.narrowThinPieces) {
+        const bool thinA = PA.thickness * kThinRatio < PB.thickness, thinB = PB.thickness * kThinRatio < PA.thickness;
+        const bool useA = canA && !thinA, useB = canB && !thinB;
+        if (!useA && !useB) {
+          // Neither split helps: the thick piece is at its leaf size, the other is flat beside it.
+          // The flat piece's box is narrowed to the part that can meet the thick one.
+          BoxPair leaf = pair;
+          const bool flatA = canA;  // the piece that could split is the flat one
+          const bool any = flatA ? narrow(pa_, ia, PB, leaf.a, res.stats) : narrow(pb_, ib, PA, leaf.b, res.stats);
+          if (!any) continue;  // every part of the flat piece is proven disjoint from the other
+          const bool regular = conesSeparated(cone(pa_[static_cast<std::size_t>(ia)]), cone(pb_[static_cast<std::size_t>(ib)]));
+          res.leaves.push_back({leaf, regular ? LeafKind::Regular : LeafKind::Singular});
+          continue;
+        }
+        splitA = useA && (!useB || PA.diameter >= PB.diameter);
+      }
       if (splitA) {
         const auto [c0, c1] = children(pa_, ia);
         stack.emplace_back(c1, ib);
@@ -183,6 +200,7 @@ class Search {
     pc.box = box;
     pc.enc = enclose(net, opt_.bounder);
     pc.diameter = controlPointBox(net).diameter();
+    pc.thickness = normalThickness(pc.enc, pc.diameter);
     const int p = net.degreeU(), q = net.degreeV();
     pc.minEdge = std::min(std::min(dist(net.point(0, 0), net.point(p, 0)), dist(net.point(0, q), net.point(p, q))),
                           std::min(dist(net.point(0, 0), net.point(0, q)), dist(net.point(p, 0), net.point(p, q))));
@@ -220,6 +238,43 @@ class Search {
     return static_cast<int>(pool.size() - 1);
   }
 
+  // The bounding box of the sub-pieces of `flat` (down to `other`'s diameter, at most
+  // kMaxNarrowTests tested) whose enclosures are not proven disjoint from `other`'s; false if
+  // there is none. Every solution of the pair has its `flat` parameters in the box (the dropped
+  // sub-pieces hold none), so the pair may be replaced by the narrowed one.
+  bool narrow(std::deque<Piece>& pool, int flat, const Piece& other, ParamBox& box, SearchStats& stats) {
+    constexpr std::uint64_t kMaxNarrowTests = 256;
+    std::vector<int> todo{flat};
+    bool any = false;
+    std::uint64_t tests = 0;
+    ParamBox hull{1, 0, 1, 0};
+    const auto keep = [&](const ParamBox& b) {
+      hull = any ? ParamBox{std::min(hull.u0, b.u0), std::max(hull.u1, b.u1), std::min(hull.v0, b.v0), std::max(hull.v1, b.v1)} : b;
+      any = true;
+    };
+    while (!todo.empty()) {
+      const int id = todo.back();
+      todo.pop_back();
+      const Piece& pc = pool[static_cast<std::size_t>(id)];
+      if (tests >= kMaxNarrowTests) {
+        keep(pc.box);
+        continue;
+      }
+      ++tests;
+      if (provablyDisjoint(pc.enc, other.enc)) continue;
+      if (pc.splitDir < 0 || pc.diameter <= other.diameter) {
+        keep(pc.box);
+        continue;
+      }
+      const auto [c0, c1] = children(pool, id);
+      todo.push_back(c1);
+      todo.push_back(c0);
+    }
+    stats.boxPairsTested += tests;
+    if (any) box = hull;
+    return any;
+  }
+
   const NormalCone& cone(Piece& pc) {
     if (!pc.coneDone) {
       pc.cone = normalCone(pc.net);
@@ -241,7 +296,7 @@ class Search {
         halves = pc->net.splitV(0.5);
         b0.v1 = b1.v0 = 0.5 * (b.v0 + b.v1);
       }
-      if (opt_.stopAtRegular && !pc->coneDone) cone(*pc);
+      if ((opt_.stopAtRegular || opt_.narrowThinPieces) && !pc->coneDone) cone(*pc);  // the net goes next
       pc->net = BezierPatch();  // children hold the geometry from now on
       const int c0 = makePiece(pool, std::move(halves.first), b0);
       const int c1 = makePiece(pool, std::move(halves.second), b1);

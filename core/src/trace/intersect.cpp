@@ -177,6 +177,7 @@ class Tracer {
     so.leafSize = leafSize;
     so.leafDiameter = leafDiameter;
     so.stopAtRegular = stopAtRegular;
+    so.narrowThinPieces = true;
     so.tolerance = opt.tolerance;
     so.workBudget = remaining();
     so.cancel = opt.cancel;
@@ -737,7 +738,12 @@ class Tracer {
     // Children a quarter of the pair's 3D size (pieces along a collapsed edge are not split
     // along it), down to the parameter floor. A Regular pair would come back whole from a search
     // that stops at Regular pairs.
-    const double diameter = std::max(controlPointBox(A.subPatch(pair.a)).diameter(), controlPointBox(B.subPatch(pair.b)).diameter());
+    // A piece negligibly thin beside the other (a plane) is not split by the search: the target
+    // is the size of the pieces that are.
+    const auto [ea, eb] = enclosures(pair);
+    const double da = ea.box.diameter(), db = eb.box.diameter();
+    const double ta = normalThickness(ea, da), tb = normalThickness(eb, db);
+    const double diameter = std::max(ta * kThinRatio < tb ? 0.0 : da, tb * kThinRatio < ta ? 0.0 : db);
     SearchResult sr = search(pair, kMinLeaf / 2, kind != LeafKind::Regular, diameter / 4);
     if (kind != LeafKind::Regular && sr.leaves.size() == 1 && sr.leaves[0].kind == LeafKind::Regular &&
         sr.leaves[0].pair.a == pair.a && sr.leaves[0].pair.b == pair.b) {

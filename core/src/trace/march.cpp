@@ -131,14 +131,42 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
   Param4 q = start;
   Vec3 P = midpointAt(c, q);
   const Vec3 P0 = P;
+  Vec3 Pprev = P;  // the previous vertex's point
   Vec3 dir = dir0;
   double hPrev = 0;  // last accepted step (0: none yet)
   double travelled = 0;
   double kappaDiscrete = 0;  // tangential mode: curvature from the turning of the direction
 
+  // Collapsed edges (coordinate k at `bound`: the whole edge is one 3D point, a pole or an apex).
+  struct CollapsedEdge { int k; double bound; Vec3 point; };
+  std::vector<CollapsedEdge> collapsed;
+  for (int k = 0; k < 4; ++k)
+    for (const double bound : {0.0, 1.0}) {
+      const BezierPatch& S = k < 2 ? c.A : c.B;
+      if (edgeCollapsed(S, k % 2, bound, c.tol))
+        collapsed.push_back({k, bound, k % 2 == 0 ? S.evaluate(bound, 0.5) : S.evaluate(0.5, bound)});
+    }
+
   while (true) {
     if (cancelled(c)) {
       res.end = EndKind::Cancelled;
+      return res;
+    }
+    // Arriving at a collapsed edge: within tol/4 of its point and heading there (or, after a
+    // step, not moving away from it), the curve has reached it. Otherwise steps shrink without
+    // end (the parameter speed along the edge grows as 1 / the distance to it), or the march
+    // follows the edge itself, which solves the system exactly in parameters but is one 3D
+    // point. The edge point ends the branch, with the free coordinate kept.
+    for (const CollapsedEdge& ce : collapsed) {
+      const Vec3 d = ce.point - P;
+      if (norm(d) > 0.25 * c.tol) continue;
+      const bool approaching = dot(d, dir) > 0 || (res.q.size() >= 2 && norm(ce.point - Pprev) >= norm(d));
+      if (!approaching) continue;
+      Param4 qe = q;
+      qe[static_cast<std::size_t>(ce.k)] = ce.bound;
+      if (qe != q) res.q.push_back(qe);
+      res.end = EndKind::Boundary;
+      res.label = edgeLabel(ce.k, ce.bound);
       return res;
     }
     if (res.q.size() >= c.maxVertices) {
@@ -298,6 +326,7 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
         kappaDiscrete = turn / std::max(norm(Pn - P), 1e-300);
       }
       travelled += norm(Pn - P);
+      Pprev = P;
       res.q.push_back(qn);
       q = qn;
       P = Pn;

@@ -106,6 +106,13 @@ AxisBox aaBox(const BezierPatch& piece);
 /// Encloses a piece (a sub-patch net carried by the search, or any patch) with the bounder.
 Enclosure enclose(const BezierPatch& piece, BounderKind kind, const ZonotopeFitOptions& options = {});
 
+/// The enclosure's extent along the piece's normal n (the cross product of the u and v
+/// generators) beyond its tangent parallelogram: Σ_{k>=2} |n·g_k| + Σ_c |n_c| r_c, n a unit
+/// vector. Splitting a piece shrinks this part quadratically, the parallelogram only linearly.
+/// Without a zonotope (or a degenerate parallelogram): `fallback` (callers pass the diameter).
+/// A heuristic for choosing splits; no bound depends on it.
+double normalThickness(const Enclosure& e, double fallback);
+
 /// True if the closed boxes are disjoint (boxes are outward rounded, so exact comparison is sound).
 bool boxesDisjoint(const AxisBox& a, const AxisBox& b);
 /// True only if Z_A ∩ Z_B = ∅ is proven (separating axes with rounding margin, early exit).

@@ -51,6 +51,9 @@ struct CancellationToken {
   bool isCancelled() const { return cancelled.load(std::memory_order_relaxed); }
 };
 
+/// See SearchOptions::narrowThinPieces.
+inline constexpr double kThinRatio = 16;
+
 struct SearchOptions {
   BounderKind bounder = BounderKind::Zonotope;
   /// Every surviving pair is split until both of its boxes are at most this wide in each
@@ -62,6 +65,14 @@ struct SearchOptions {
   double leafDiameter = 0;
   /// If true, a pair proven Regular becomes a leaf as soon as it is (used by `intersect`).
   bool stopAtRegular = false;
+  /// If true (used by `intersect`), a piece less than 1/kThinRatio as thick as its partner
+  /// (enclose/enclosure.hpp, normalThickness: its enclosure's extent along its normal beyond the
+  /// tangent parallelogram, the part splitting shrinks quadratically) is not split: against a
+  /// plane, or any much flatter partner, a pair then holds one flat piece, narrowed to the part
+  /// of it whose sub-pieces' enclosures are not proven disjoint from the other piece, instead of
+  /// every small piece of it that the curved one overlaps. Leaves may then be small on one side
+  /// only. False: both pieces reach `leafSize` (the comparison rule of `zonotrace prune`).
+  bool narrowThinPieces = false;
   /// Absolute 3D distance used for overlap detection.
   double tolerance = 1e-6;
   /// Maximum number of box pairs tested (enclosure + disjointness test) before giving up.
