@@ -276,26 +276,89 @@ inline bool separates(const Difference& D, const Vec3& n) {
 
 }  // namespace
 
-bool zonotopesDisjoint(const Zonotope3& a, const Zonotope3& b) {
+namespace {
+
+// A point of Z_A ∩ Z_B, if the minimum-norm solution x of Σ_k x_k g_k = c_A − c_B over all the
+// difference's generators (axis ones included) has every |x_k| < 1: then
+//   p = c_A − Σ_{k in A} x_k g_k − Σ_c x_c rA_c e_c = c_B + Σ_{k in B} x_k g_k + Σ_c x_c rB_c e_c
+// lies in both. Only used to skip separating-axis tests that cannot succeed (no bound depends on
+// it: a wrong skip would only keep a pair), so plain double arithmetic is enough.
+bool commonPoint(const Zonotope3& a, const Difference& D, Vec3& p) {
+  double m[3][3] = {};
+  for (int k = 0; k < D.K; ++k)
+    for (std::size_t i = 0; i < 3; ++i)
+      for (std::size_t j = 0; j < 3; ++j) m[i][j] += D.g[k][i] * D.g[k][j];
+  const double c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1], c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2],
+               c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+  const double det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
+  if (!(std::fabs(det) > 0) || !std::isfinite(det)) return false;
+  // y = M⁻¹ d (M symmetric: the cofactor matrix is symmetric too).
+  const double inv[3][3] = {{c00, c01, c02},
+                            {c01, m[0][0] * m[2][2] - m[0][2] * m[2][0], m[0][1] * m[2][0] - m[0][0] * m[2][1]},
+                            {c02, m[0][1] * m[2][0] - m[0][0] * m[2][1], m[0][0] * m[1][1] - m[0][1] * m[1][0]}};
+  Vec3 y{};
+  for (std::size_t i = 0; i < 3; ++i) y[i] = (inv[i][0] * D.d[0] + inv[i][1] * D.d[1] + inv[i][2] * D.d[2]) / det;
+  constexpr double kInside = 1 - 1e-6;  // comfortably inside, so rounding cannot matter
+  p = a.center;
+  Vec3 r = D.d, scale{};  // residual d − Σ x_k g_k: an ill-conditioned solve is not trusted
+  for (int k = 0; k < D.K; ++k) {
+    const double x = dot(D.g[k], y);
+    if (!(std::fabs(x) < kInside)) return false;
+    for (std::size_t c = 0; c < 3; ++c) {
+      r[c] -= x * D.g[k][c];
+      scale[c] += std::fabs(x * D.g[k][c]);
+    }
+    if (k < a.count) {
+      for (std::size_t c = 0; c < 3; ++c) p[c] -= x * D.g[k][c];
+    } else if (k >= D.K - 3) {
+      const auto c = static_cast<std::size_t>(k - (D.K - 3));
+      p[c] -= x * a.radius[c];
+    }
+  }
+  for (std::size_t c = 0; c < 3; ++c)
+    if (!(std::fabs(r[c]) <= 1e-12 * (std::fabs(D.d[c]) + scale[c]))) return false;
+  return true;
+}
+
+bool insideBox(const Vec3& p, const AxisBox& b) {
+  for (std::size_t c = 0; c < 3; ++c)
+    if (!(p[c] >= b.lo[c] && p[c] <= b.hi[c])) return false;
+  return true;
+}
+
+enum class Separation { Disjoint, Overlapping, Unknown };
+
+// Zonotope against zonotope: the cheap axes (coordinates, the two tangent-plane normals), then a
+// common point (`common`, when one is found: Overlapping), then all pairs of generators.
+Separation separation(const Zonotope3& a, const Zonotope3& b, Vec3* common) {
   Difference D;
   makeDifference(a, b, D);
   // 1. coordinate axes (the boxes)
   for (std::size_t c = 0; c < 3; ++c) {
     Vec3 n{};
     n[c] = 1.0;
-    if (separates(D, n)) return true;
+    if (separates(D, n)) return Separation::Disjoint;
   }
   // 2. the tangent-plane normals of the two pieces (first two generators = u and v terms)
   const int na = a.count, nb = b.count;
-  if (na >= 2 && separates(D, cross(D.g[0], D.g[1]))) return true;
-  if (nb >= 2 && separates(D, cross(D.g[na], D.g[na + 1]))) return true;
-  // 3. all pairs of generators (facet normals of the difference zonotope)
+  if (na >= 2 && separates(D, cross(D.g[0], D.g[1]))) return Separation::Disjoint;
+  if (nb >= 2 && separates(D, cross(D.g[na], D.g[na + 1]))) return Separation::Disjoint;
+  // 3. a common point: no axis separates
+  if (common != nullptr && commonPoint(a, D, *common)) return Separation::Overlapping;
+  // 4. all pairs of generators (facet normals of the difference zonotope)
   for (int i = 0; i < D.K; ++i)
     for (int j = i + 1; j < D.K; ++j) {
       if ((i == 0 && j == 1 && na >= 2) || (i == na && j == na + 1 && nb >= 2)) continue;
-      if (separates(D, cross(D.g[i], D.g[j]))) return true;
+      if (separates(D, cross(D.g[i], D.g[j]))) return Separation::Disjoint;
     }
-  return false;
+  return Separation::Unknown;
+}
+
+}  // namespace
+
+bool zonotopesDisjoint(const Zonotope3& a, const Zonotope3& b) {
+  Vec3 p;
+  return separation(a, b, &p) == Separation::Disjoint;
 }
 
 double normalThickness(const Enclosure& e, double fallback) {
@@ -316,7 +379,11 @@ double normalThickness(const Enclosure& e, double fallback) {
 bool provablyDisjoint(const Enclosure& a, const Enclosure& b) {
   if (boxesDisjoint(a.box, b.box)) return true;
   if (a.kind != BounderKind::Zonotope || b.kind != BounderKind::Zonotope) return false;
-  if (zonotopesDisjoint(a.zono, b.zono)) return true;
+  Vec3 p;
+  const Separation zz = separation(a.zono, b.zono, &p);
+  if (zz == Separation::Disjoint) return true;
+  // A common point of both zonotopes and both boxes: no test below can succeed.
+  if (zz == Separation::Overlapping && insideBox(p, a.box) && insideBox(p, b.box)) return false;
   // box ∩ zonotope: the piece lies in both, so either against the other's is also a proof.
   if (zonotopesDisjoint(boxAsZonotope(a.box), b.zono)) return true;
   if (zonotopesDisjoint(a.zono, boxAsZonotope(b.box))) return true;

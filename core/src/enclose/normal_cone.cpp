@@ -310,11 +310,18 @@ NormalCone pairwiseCone(const BezierPatch& P) {
 
 }  // namespace
 
-NormalCone normalCone(const BezierPatch& P) {
-  const NormalCone ball = ballCone(P);
-  const NormalCone pair = pairwiseCone(P);
-  if (pair.valid && (!ball.valid || pair.sinHalfAngle < ball.sinHalfAngle)) return pair;
-  return ball;
+NormalCone narrower(const NormalCone& a, const NormalCone& b) {
+  if (b.valid && (!a.valid || b.sinHalfAngle < a.sinHalfAngle)) return b;
+  return a;
+}
+
+NormalCone normalCone(const BezierPatch& P, ConeMethod method) {
+  switch (method) {
+    case ConeMethod::Ball: return ballCone(P);
+    case ConeMethod::Pairwise: return pairwiseCone(P);
+    case ConeMethod::Narrowest: break;
+  }
+  return narrower(ballCone(P), pairwiseCone(P));
 }
 
 bool conesSeparated(const NormalCone& a, const NormalCone& b) {

@@ -84,8 +84,8 @@ struct Piece {
   double thickness = 0;  // enclosure extent along the piece's normal beyond its tangent parallelogram
   int splitDir = -1;     // 0: u, 1: v, -1: at leaf size
   int child[2] = {-1, -1};
-  NormalCone cone;
-  bool coneDone = false;
+  NormalCone ballCone, narrowCone;  // computed when first needed (and before the net is released)
+  bool ballDone = false, narrowDone = false;
 };
 
 class Search {
@@ -143,7 +143,7 @@ class Search {
       }
       const bool canA = PA.splitDir >= 0, canB = PB.splitDir >= 0;
       if (opt_.stopAtRegular || (!canA && !canB)) {
-        const bool regular = conesSeparated(cone(PA), cone(pb_[static_cast<std::size_t>(ib)]));
+        const bool regular = conesSeparated(PA, PB);
         if (regular) {
           res.leaves.push_back({pair, LeafKind::Regular});
           continue;
@@ -164,7 +164,7 @@ class Search {
           const bool flatA = canA;  // the piece that could split is the flat one
           const bool any = flatA ? narrow(pa_, ia, PB, leaf.a, res.stats) : narrow(pb_, ib, PA, leaf.b, res.stats);
           if (!any) continue;  // every part of the flat piece is proven disjoint from the other
-          const bool regular = conesSeparated(cone(pa_[static_cast<std::size_t>(ia)]), cone(pb_[static_cast<std::size_t>(ib)]));
+          const bool regular = conesSeparated(pa_[static_cast<std::size_t>(ia)], pb_[static_cast<std::size_t>(ib)]);
           res.leaves.push_back({leaf, regular ? LeafKind::Regular : LeafKind::Singular});
           continue;
         }
@@ -230,10 +230,6 @@ class Search {
       }
     }
     pc.net = std::move(net);
-    if (opt_.stopAtRegular) {
-      pc.cone = normalCone(pc.net);
-      pc.coneDone = true;
-    }
     pool.push_back(std::move(pc));
     return static_cast<int>(pool.size() - 1);
   }
@@ -275,12 +271,25 @@ class Search {
     return any;
   }
 
-  const NormalCone& cone(Piece& pc) {
-    if (!pc.coneDone) {
-      pc.cone = normalCone(pc.net);
-      pc.coneDone = true;
+  // The cheap ball cones first; the narrower ones only when those overlap.
+  bool conesSeparated(Piece& a, Piece& b) {
+    for (Piece* pc : {&a, &b})
+      if (!pc->ballDone) {
+        pc->ballCone = normalCone(pc->net, ConeMethod::Ball);
+        pc->ballDone = true;
+      }
+    if (zonotrace::conesSeparated(a.ballCone, b.ballCone)) return true;
+    for (Piece* pc : {&a, &b}) narrowCone(*pc);
+    return zonotrace::conesSeparated(a.narrowCone, b.narrowCone);
+  }
+  void narrowCone(Piece& pc) {
+    if (pc.narrowDone) return;
+    if (!pc.ballDone) {
+      pc.ballCone = normalCone(pc.net, ConeMethod::Ball);
+      pc.ballDone = true;
     }
-    return pc.cone;
+    pc.narrowCone = narrower(pc.ballCone, normalCone(pc.net, ConeMethod::Pairwise));
+    pc.narrowDone = true;
   }
 
   std::pair<int, int> children(std::deque<Piece>& pool, int id) {
@@ -296,7 +305,8 @@ class Search {
         halves = pc->net.splitV(0.5);
         b0.v1 = b1.v0 = 0.5 * (b.v0 + b.v1);
       }
-      if ((opt_.stopAtRegular || opt_.narrowThinPieces) && !pc->coneDone) cone(*pc);  // the net goes next
+      // The net goes next, and the piece may still be tested in other pairs.
+      if (opt_.stopAtRegular || opt_.narrowThinPieces) narrowCone(*pc);
       pc->net = BezierPatch();  // children hold the geometry from now on
       const int c0 = makePiece(pool, std::move(halves.first), b0);
       const int c1 = makePiece(pool, std::move(halves.second), b1);

@@ -40,8 +40,13 @@ struct NormalCone {
   bool valid = false;
 };
 
+/// Which cone normalCone computes: the ball cone (cheap), the pairwise cone (several times the
+/// cost; invalid above 2048 crosses), or the narrower of the two.
+enum class ConeMethod { Ball, Pairwise, Narrowest };
+/// The narrower of two valid cones of the same piece (both contain every normal).
+NormalCone narrower(const NormalCone& a, const NormalCone& b);
 /// Bounds the normal directions of a piece (over its whole [0,1]² parameter domain).
-NormalCone normalCone(const BezierPatch& piece);
+NormalCone normalCone(const BezierPatch& piece, ConeMethod method = ConeMethod::Narrowest);
 /// True only if no normal of cone a is parallel (or antiparallel) to a normal of cone b.
 bool conesSeparated(const NormalCone& a, const NormalCone& b);
 
