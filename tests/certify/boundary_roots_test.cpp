@@ -10,10 +10,12 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "certify/interval_net.hpp"
 #include "zonotrace/certify/boundary_roots.hpp"
+#include "zonotrace/patch/case_file.hpp"
 
 namespace zonotrace {
 namespace {
@@ -197,3 +199,29 @@ TEST(BoundaryRoots, WorkBudgetEndsUncertified) {
 
 }  // namespace
 }  // namespace zonotrace
+
+// A face whose Jacobian at the midpoint is singular (two surfaces crossing at 1e-3 rad: the
+// midpoint inverse does not exist) gets no Krawczyk contraction, and must keep its roots: the
+// contraction once replaced such a face by a point and excluded it, so a pair of the
+// near-tangent case (its B patch split at a knot) came out `complete` with no curve. The curve
+// of the whole case (an independent check: the engine's answer on the unsplit pair, which the
+// case file's truth confirms) crosses B's s = 0.464129 knot twice inside the pair.
+TEST(BoundaryRoots, SingularMidpointJacobianKeepsTheFaceRoots) {
+  const zonotrace::IntersectionCase c =
+      zonotrace::readCaseFile(std::string(ZT_CASES_DIR) + "/near-tangent-small-angle.json");
+  const zonotrace::ParamBox ba{0, 0.839947, 0, 1}, bb{0.464129, 1, 0.0909806, 1};
+  const zonotrace::BezierPatch a = c.a.subPatch(ba), b = c.b.subPatch(bb);
+  const zonotrace::certify::BoundaryRootFinder finder(a, b);
+  zonotrace::certify::BoundaryRootOptions o;
+  o.workBudget = 100000;
+  const auto r = finder.find(zonotrace::BoxPair{}, o);
+  ASSERT_TRUE(r.certified) << r.why;
+  int onKnotFace = 0;
+  for (const auto& root : r.roots) onKnotFace += root.face == 4;
+  EXPECT_EQ(onKnotFace, 2);
+  // The crossings, in the whole case's parameters (u, t): (0.4337, 0.2472) and (0.4337, 0.7928).
+  for (const auto& root : r.roots) {
+    if (root.face != 4) continue;
+    EXPECT_NEAR(root.mid()[0] * ba.widthU(), 0.4337, 2e-3);
+  }
+}

@@ -82,8 +82,11 @@ struct BoundaryRootFinder::Impl {
     return s;
   }
 
-  // One Krawczyk test of Y (free coordinates) on the face; `k_out` receives K(Y) ∩ Y.
+  // One Krawczyk test of Y (free coordinates) on the face; `kOut` receives K(Y) ∩ Y, or Y itself
+  // when no contraction was computed (a singular midpoint Jacobian): it always holds every root
+  // of Y, whatever the verdict.
   Verdict krawczyk(int fixedIndex, double fixedValue, const int free[3], const Box3& y, Box3& kOut) const {
+    kOut = y;
     std::array<Interval, 4> xBox, xMid;
     xBox[static_cast<std::size_t>(fixedIndex)] = xMid[static_cast<std::size_t>(fixedIndex)] = Interval(fixedValue);
     double m[3];
