@@ -1,6 +1,6 @@
 # One GoogleTest executable per core folder: tests/<folder>/*.cpp -> zt_test_<folder>.
 # tests/support/ holds header-only test helpers (independent oracles), shared by all.
-set(ZT_TEST_FOLDERS arith patch enclose search certify trace result io cli model batch)
+set(ZT_TEST_FOLDERS arith patch enclose search certify trace stitch result io cli model batch)
 foreach(folder ${ZT_TEST_FOLDERS})
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(folder MATCHES "^(model|batch)$" AND NOT TARGET zonotrace_batch)
@@ -31,9 +31,9 @@ foreach(folder ${ZT_TEST_FOLDERS})
     endif()
     # The seeded property test runs 1000 pairs in the release build; under the sanitizers
     # (about 10x slower) a shorter run of the same generators.
-    set(_zt_env "ZT_PROPERTY_COUNT=1000")
+    set(_zt_env "ZT_PROPERTY_COUNT=1000;ZT_STITCH_SPLITS=20")
     if(ZT_SANITIZE)
-      set(_zt_env "ZT_PROPERTY_COUNT=120")
+      set(_zt_env "ZT_PROPERTY_COUNT=120;ZT_STITCH_SPLITS=3")
     endif()
     gtest_discover_tests(zt_test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ENVIRONMENT "${_zt_env}")
   endif()

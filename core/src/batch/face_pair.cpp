@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "zonotrace/batch/batch.hpp"
+#include "zonotrace/stitch/stitch.hpp"
 
 namespace zonotrace::batch {
 
@@ -31,77 +32,6 @@ PatchSolver makeSolver(Engine e) {
 namespace {
 
 double dist3(const Point3& a, const Point3& b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); }
-
-struct Piece {
-  IntersectionCurve c;
-};
-
-void reverseCurve(IntersectionCurve& c) {
-  std::reverse(c.points.begin(), c.points.end());
-  std::reverse(c.uvA.begin(), c.uvA.end());
-  std::reverse(c.stB.begin(), c.stB.end());
-  if (c.ends.size() == 2) std::swap(c.ends[0], c.ends[1]);
-}
-
-/// Appends `x` to the back of `c` (x.front() ≈ c.back(): the shared vertex is kept once).
-void appendCurve(IntersectionCurve& c, const IntersectionCurve& x) {
-  c.points.insert(c.points.end(), x.points.begin() + 1, x.points.end());
-  c.uvA.insert(c.uvA.end(), x.uvA.begin() + 1, x.uvA.end());
-  c.stB.insert(c.stB.end(), x.stB.begin() + 1, x.stB.end());
-  if (c.ends.size() == 2 && x.ends.size() == 2) c.ends[1] = x.ends[1];
-  c.tangential = c.tangential || x.tangential;
-}
-
-std::vector<IntersectionCurve> stitch(std::vector<IntersectionCurve> pieces, double jt) {
-  std::vector<IntersectionCurve> out;
-  std::deque<IntersectionCurve> open;
-  for (auto& p : pieces) {
-    if (p.points.size() < 2 && !p.closed) continue;
-    if (p.closed) out.push_back(std::move(p));
-    else {
-      if (p.ends.size() != 2) p.ends = {"", ""};
-      open.push_back(std::move(p));
-    }
-  }
-  while (!open.empty()) {
-    IntersectionCurve cur = std::move(open.front());
-    open.pop_front();
-    for (bool grown = true; grown;) {
-      grown = false;
-      for (auto it = open.begin(); it != open.end(); ++it) {
-        if (dist3(it->points.front(), cur.points.back()) < jt) {
-          appendCurve(cur, *it);
-        } else if (dist3(it->points.back(), cur.points.back()) < jt) {
-          reverseCurve(*it);
-          appendCurve(cur, *it);
-        } else if (dist3(it->points.back(), cur.points.front()) < jt) {
-          IntersectionCurve x = std::move(*it);
-          appendCurve(x, cur);
-          cur = std::move(x);
-        } else if (dist3(it->points.front(), cur.points.front()) < jt) {
-          reverseCurve(*it);
-          IntersectionCurve x = std::move(*it);
-          appendCurve(x, cur);
-          cur = std::move(x);
-        } else {
-          continue;
-        }
-        open.erase(it);
-        grown = true;
-        break;
-      }
-    }
-    if (cur.points.size() > 2 && dist3(cur.points.front(), cur.points.back()) < jt) {
-      cur.closed = true;
-      cur.points.pop_back();
-      cur.uvA.pop_back();
-      cur.stB.pop_back();
-      cur.ends.clear();
-    }
-    out.push_back(std::move(cur));
-  }
-  return out;
-}
 
 struct Clipper {
   const model::Model& A;
@@ -232,19 +162,20 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
   rec.faceB = c.faceB;
   const double tol = options.tolerance;
   try {
-    std::vector<IntersectionCurve> pieces;
+    std::vector<stitch::Piece> pieces;
     std::vector<IsolatedPoint> isolated;
     std::size_t incomplete = 0;
     std::string firstReason;
-    for (const auto& [pa, pb] : c.patchPairs) {
+    for (std::size_t pairIndex = 0; pairIndex < c.patchPairs.size(); ++pairIndex) {
+      const auto [pa, pb] = c.patchPairs[pairIndex];
       const IntersectionResult r = solver(A.patches()[pa].patch, B.patches()[pb].patch, options);
       if (r.status != ResultStatus::Complete) {
         if (incomplete++ == 0) firstReason = r.statusReason.empty() ? "incomplete" : r.statusReason;
       }
       for (const IntersectionCurve& cv : r.curves) {
-        IntersectionCurve m = cv;
-        for (auto& q : m.uvA) q = A.faceParams(pa, q[0], q[1]);
-        for (auto& q : m.stB) q = B.faceParams(pb, q[0], q[1]);
+        stitch::Piece m{cv, A.patches()[pa].faceBox, B.patches()[pb].faceBox, pairIndex};
+        for (auto& q : m.curve.uvA) q = A.faceParams(pa, q[0], q[1]);
+        for (auto& q : m.curve.stB) q = B.faceParams(pb, q[0], q[1]);
         pieces.push_back(std::move(m));
       }
       for (const IsolatedPoint& ip : r.isolatedPoints) {
@@ -259,27 +190,36 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
         break;
       }
     }
-    const double jt = std::max(20 * tol, 1e-12);
     // Points within tol of a trim count as on it. A wider band moves the end of a curve that leaves
     // a face at a grazing angle theta by band / sin(theta): with 10 tol, screw x copy ends were up to
     // 6.3e-4 from BRepAlgoAPI_Section's, with tol 1.3e-5.
     const Clipper clipper{A, B, c.faceA, c.faceB, tol};
-    for (const IntersectionCurve& s : stitch(std::move(pieces), jt)) clipper.clip(s, rec.curves);
-    for (const IsolatedPoint& ip : isolated) {
-      if (!clipper.inside(ip.uvA, ip.stB)) continue;
-      const bool dup = std::any_of(rec.isolatedPoints.begin(), rec.isolatedPoints.end(),
-                                   [&](const IsolatedPoint& q) { return dist3(q.point, ip.point) < jt; });
-      if (!dup) rec.isolatedPoints.push_back(ip);
+    stitch::StitchOptions so;
+    so.tolerance = tol;
+    so.faceA = A.faces()[static_cast<std::size_t>(c.faceA)].bounds;
+    so.faceB = B.faces()[static_cast<std::size_t>(c.faceB)].bounds;
+    const stitch::StitchResult st = stitch::stitch(std::move(pieces), std::move(isolated), so);
+    for (const stitch::StitchedCurve& s : st.curves) {
+      clipper.clip(s.curve, rec.curves);
+      std::vector<std::pair<std::size_t, std::size_t>> from;
+      for (std::size_t k : s.sources) from.push_back(c.patchPairs[k]);
+      rec.curveSources.resize(rec.curves.size(), from);
     }
+    for (const IsolatedPoint& ip : st.isolatedPoints)
+      if (clipper.inside(ip.uvA, ip.stB)) rec.isolatedPoints.push_back(ip);
     if (incomplete > 0) {
       rec.status = "incomplete";
       rec.error = std::to_string(incomplete) + " of " + std::to_string(c.patchPairs.size()) +
                   " patch pairs incomplete (first: " + firstReason + ")";
+    } else if (st.knotEnds > 0) {  // a curve cannot end inside a face: a piece found no partner
+      rec.status = "incomplete";
+      rec.error = std::to_string(st.knotEnds) + " curve ends at knot lines left unjoined by the stitching";
     }
   } catch (const std::exception& e) {
     rec.status = "error";
     rec.error = e.what();
     rec.curves.clear();
+    rec.curveSources.clear();
     rec.isolatedPoints.clear();
   }
   rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -301,6 +241,8 @@ nlohmann::json toJson(const FacePairRecord& r) {
     cj["st_b"] = c.stB;
     cj["ends"] = c.ends;
     cj["tangential"] = c.tangential;
+    if (&c - r.curves.data() < static_cast<std::ptrdiff_t>(r.curveSources.size()))
+      cj["patch_pairs"] = r.curveSources[static_cast<std::size_t>(&c - r.curves.data())];
     curves.push_back(std::move(cj));
   }
   j["curves"] = std::move(curves);
@@ -326,6 +268,7 @@ FacePairRecord recordFromJson(const nlohmann::json& j) {
     c.stB = cj.at("st_b").get<std::vector<Point2>>();
     c.ends = cj.at("ends").get<std::vector<std::string>>();
     r.curves.push_back(std::move(c));
+    r.curveSources.push_back(cj.value("patch_pairs", std::vector<std::pair<std::size_t, std::size_t>>{}));
   }
   for (const auto& pj : j.value("isolated_points", nlohmann::json::array())) {
     IsolatedPoint p;

@@ -307,7 +307,20 @@ class Tracer {
   }
 
   void addCurve(TracedCurve c) {
-    if (c.q.empty() || outputFull || duplicates(c)) return;
+    if (c.q.empty() || outputFull) return;
+    // A march that cannot leave its start in either direction traced a point, not a curve.
+    // Near a tangency point on the domain's edge (the seed's direction leads out at once) that
+    // point is the tangency, located and kept as an isolated point, once, through the registry.
+    // Elsewhere (a curve cutting a corner of the domain) the point stays as a one-vertex piece.
+    if (c.q.size() == 1) {
+      Param4 qs;
+      if (locateSingularPoint(A, B, c.q[0], opt.tolerance, qs) &&
+          classifyTangency(A, B, qs).kind == TangencyKind::Isolated) {
+        addIsolated(singulars.snap(qs, TangencyKind::Isolated).q);
+        return;
+      }
+    }
+    if (duplicates(c)) return;
     vertexCount += c.q.size();
     // Guard while tracing (pieces still to be merged count): twice the output limits.
     if (curves.size() + 1 > 2 * opt.maxCurves || vertexCount > 2 * opt.maxVertices) {

@@ -52,6 +52,8 @@ struct FacePairRecord {
   std::string status = "complete";  ///< complete | incomplete | error
   std::string error;                ///< why incomplete or error; empty when complete
   std::vector<IntersectionCurve> curves;  ///< uvA / stB in the faces' own parameters
+  /// Per curve: the patch pairs (indices into the models' patches) it was stitched from.
+  std::vector<std::vector<std::pair<std::size_t, std::size_t>>> curveSources;
   std::vector<IsolatedPoint> isolatedPoints;
   double seconds = 0;
 };
