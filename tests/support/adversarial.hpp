@@ -776,7 +776,10 @@ inline AdversarialPair generate(Family f, std::uint64_t seed) {
         r2 = rng.logu(20 * tol, 1e-2);
         gap = rng.logu(10 * tol, 1e-2);
         gradMin = std::min(2 * r * gap * (2 * r2 + gap), 2 * r2 * gap * (2 * r + gap));
-        Wmin = 0.6 * (2 * (r + r2) + gap) / 0.15;
+        // The loops reach L/2 + max(r1, r2) from the anchor (L = r1 + r2 + gap), the rectangle's
+        // boundary is at least 0.15 W away: keep 20 % to spare. (0.6 (2 (r1 + r2) + gap) / 0.15
+        // let a loop much larger than the other cross the boundary: two-loops seed 91158.)
+        Wmin = 1.2 * (0.5 * (r + r2 + gap) + std::max(r, r2)) / 0.15;
         // the anchor is the midpoint of the centres c1 = anchor - L/2 b, c2 = anchor + L/2 b
         steepPerA = [&](double w) {
           const double L = r + r2 + gap;

@@ -212,6 +212,28 @@ TEST_P(AdversarialGenerator, TruthLiesOnBothSurfacesAndIsComplete) {
   for (std::uint64_t seed : {1ull, 2ull, 3ull}) checkOnePair(GetParam(), seed);
 }
 
+// Every truth component lies inside both domains, over many seeds (sparse samples, each checked
+// by the oracle's closest point from the best of a coarse grid): a component leaving a domain
+// would make a right answer look wrong (two-loops seed 91158 once had a loop crossing v = 1).
+TEST_P(AdversarialGenerator, TruthStaysInsideBothDomainsOverManySeeds) {
+  const int seeds = GetParam() == Family::SpherePole || GetParam() == Family::ConeApex ? 40 : 200;
+  for (int s = 0; s < seeds; ++s) {
+    const std::uint64_t seed = s < 1 ? 91158 : 1000 + static_cast<std::uint64_t>(s);
+    const zts::AdversarialPair pr = zts::generate(GetParam(), seed);
+    const zts::OraclePatch oa = zts::toOracle(pr.a), ob = zts::toOracle(pr.b);
+    const Grid ga(oa, 17), gb(ob, 17);
+    for (const auto& c : pr.truth)
+      for (std::size_t k = 0; k < c.samples.size(); k += 40) {
+        const double da = patchDistance(oa, ga, c.samples[k]), db = patchDistance(ob, gb, c.samples[k]);
+        if (da > 1e-9 || db > 1e-9) {
+          ADD_FAILURE() << zts::familyName(GetParam()) << " seed " << seed << ": " << zts::kindName(c.kind)
+                        << " sample " << k << " off the surfaces: dA=" << da << " dB=" << db;
+          return;
+        }
+      }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Families, AdversarialGenerator, ::testing::ValuesIn(zts::kAllFamilies),
                          [](const ::testing::TestParamInfo<Family>& info) {
                            std::string s = zts::familyName(info.param);
