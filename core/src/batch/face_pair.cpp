@@ -211,9 +211,15 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
       rec.status = "incomplete";
       rec.error = std::to_string(incomplete) + " of " + std::to_string(c.patchPairs.size()) +
                   " patch pairs incomplete (first: " + firstReason + ")";
-    } else if (st.knotEnds > 0) {  // a curve cannot end inside a face: a piece found no partner
-      rec.status = "incomplete";
-      rec.error = std::to_string(st.knotEnds) + " curve ends at knot lines left unjoined by the stitching";
+    } else {
+      // A curve cannot end inside a face: a piece found no partner (ends outside the trims are
+      // where the neighbour patch was trimmed away, and are clipped off).
+      const auto unjoined = std::count_if(st.knotEndParams.begin(), st.knotEndParams.end(),
+                                          [&](const auto& e) { return clipper.inside(e.first, e.second); });
+      if (unjoined > 0) {
+        rec.status = "incomplete";
+        rec.error = std::to_string(unjoined) + " curve ends at knot lines left unjoined by the stitching";
+      }
     }
   } catch (const std::exception& e) {
     rec.status = "error";

@@ -171,6 +171,12 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
   std::vector<std::vector<std::size_t>> groups(ends.size());
   for (std::size_t a = 0; a < ends.size(); ++a) groups[find(a)].push_back(a);
 
+  const auto unpaired = [&](std::size_t e) {
+    const IntersectionCurve& c = pieces[e / 2].curve;
+    const std::size_t k = e % 2 == 0 ? 0 : c.points.size() - 1;
+    res.knotEndParams.emplace_back(c.uvA[k], c.stB[k]);
+    ++res.knotEnds;
+  };
   std::vector<std::size_t> partner(2 * pieces.size(), SIZE_MAX);
   for (const auto& g : groups) {
     if (g.empty()) continue;
@@ -188,7 +194,7 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
       continue;
     }
     if (g.size() == 1) {  // an end; on a knot line only a stitching failure, unless at the face's edge
-      if (endInfo(ends[g[0]]).place == EndPlace::Knot && !faceEdge) ++res.knotEnds;
+      if (endInfo(ends[g[0]]).place == EndPlace::Knot && !faceEdge) unpaired(ends[g[0]]);
       continue;
     }
     const EndInfo e0 = endInfo(ends[g[0]]), e1 = endInfo(ends[g[1]]);
@@ -200,7 +206,7 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
       partner[ends[g[1]]] = ends[g[0]];
     } else if (!faceEdge) {
       for (std::size_t a : g)
-        if (endInfo(ends[a]).place == EndPlace::Knot) ++res.knotEnds;
+        if (endInfo(ends[a]).place == EndPlace::Knot) unpaired(ends[a]);
     }
   }
 

@@ -27,6 +27,7 @@
 //      the joinable ends left without a partner (a stitching failure the caller reports).
 // Deterministic: the output depends only on the order of the pieces.
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 #include "zonotrace/patch/bezier_patch.hpp"
@@ -57,6 +58,9 @@ struct StitchResult {
   std::size_t copiesDropped = 0;  ///< pieces dropped as copies of another
   std::size_t branchPoints = 0;   ///< groups of ends made branch points
   std::size_t knotEnds = 0;       ///< joinable ends left without a partner
+  /// Where those ends are: (uvA, stB) in the face parameters (a caller with trims may ignore the
+  /// ones outside them: the neighbour patch there was trimmed away).
+  std::vector<std::pair<Point2, Point2>> knotEndParams;
 };
 
 StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolated, const StitchOptions& options);
