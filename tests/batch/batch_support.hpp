@@ -1,5 +1,7 @@
 #pragma once
 // Helpers for the batch tests: small STEP models made with OCCT, CLI runs, record comparison.
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -16,8 +18,10 @@
 
 namespace zt_test {
 
+// Per process: two test runs on one machine (ctest -j, or a CI clone beside a developer's run)
+// must not write each other's record files.
 inline std::filesystem::path scratch(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / "zt_batch_tests";
+  const auto d = std::filesystem::temp_directory_path() / ("zt_batch_tests_" + std::to_string(::getpid()));
   std::filesystem::create_directories(d);
   return d / name;
 }

@@ -1,4 +1,6 @@
 // STEP → Bézier patches, checked against OpenCASCADE's own surface evaluation.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -106,7 +108,7 @@ TEST(StepConversion, AnalyticFacesAreExactRationalPatches) {
 
 TEST(ModelErrors, ClearErrorsForBadFiles) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "zt_model_errors";
+  const fs::path dir = fs::temp_directory_path() / ("zt_model_errors_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   auto expectError = [](const std::string& path, const std::string& part) {
     try {
