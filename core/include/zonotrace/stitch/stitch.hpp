@@ -25,6 +25,11 @@
 //      closed curve (its first vertex not repeated).
 //   4. Unjoined ends keep their labels (in the patch's terms: "a:u=1", ...); `knotEnds` counts
 //      the joinable ends left without a partner (a stitching failure the caller reports).
+// Assumption: the two pieces of one curve that meet at a knot line end within 2·tolerance of
+// each other. Each end is the engine's solution on its patch's edge (residual below
+// 1e-2·tolerance), so it holds unless the curve crosses the knot line at a grazing angle θ with
+// 1e-2·tolerance / sin θ above about a tolerance; then the ends stay unjoined and are counted in
+// `knotEnds` (reported, never silently wrong).
 // Deterministic: the output depends only on the order of the pieces.
 #include <cstddef>
 #include <utility>
