@@ -153,23 +153,21 @@ class Search {
           continue;
         }
       }
-      bool splitA = canA && (!canB || PA.diameter >= PB.diameter);
-      if (opt_.narrowThinPieces) {
-        const bool thinA = PA.thickness * kThinRatio < PB.thickness, thinB = PB.thickness * kThinRatio < PA.thickness;
-        const bool useA = canA && !thinA, useB = canB && !thinB;
-        if (!useA && !useB) {
-          // Neither split helps: the thick piece is at its leaf size, the other is flat beside it.
-          // The flat piece's box is narrowed to the part that can meet the thick one.
-          BoxPair leaf = pair;
-          const bool flatA = canA;  // the piece that could split is the flat one
-          const bool any = flatA ? narrow(pa_, ia, PB, leaf.a, res.stats) : narrow(pb_, ib, PA, leaf.b, res.stats);
-          if (!any) continue;  // every part of the flat piece is proven disjoint from the other
-          const bool regular = conesSeparated(pa_[static_cast<std::size_t>(ia)], pb_[static_cast<std::size_t>(ib)]);
-          res.leaves.push_back({leaf, regular ? LeafKind::Regular : LeafKind::Singular});
-          continue;
-        }
-        splitA = useA && (!useB || PA.diameter >= PB.diameter);
+      // The pieces a split can help: with narrowThinPieces, not one 16x thinner than its partner.
+      const bool thinA = opt_.narrowThinPieces && PA.thickness * kThinRatio < PB.thickness;
+      const bool thinB = opt_.narrowThinPieces && PB.thickness * kThinRatio < PA.thickness;
+      const bool useA = canA && !thinA, useB = canB && !thinB;
+      if (!useA && !useB) {
+        // Neither split helps: the thick piece is at its leaf size, the other is flat beside it.
+        // The flat piece (the one that could split) is narrowed to the part that can meet the
+        // thick one.
+        BoxPair leaf = pair;
+        const bool any = canA ? narrow(pa_, ia, PB, leaf.a, res.stats) : narrow(pb_, ib, PA, leaf.b, res.stats);
+        if (!any) continue;  // every part of the flat piece is proven disjoint from the other
+        res.leaves.push_back({leaf, conesSeparated(PA, PB) ? LeafKind::Regular : LeafKind::Singular});
+        continue;
       }
+      const bool splitA = useA && (!useB || PA.diameter >= PB.diameter);
       if (splitA) {
         const auto [c0, c1] = children(pa_, ia);
         stack.emplace_back(c1, ib);

@@ -157,7 +157,9 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
     const auto& pts = pieces[e / 2].curve.points;
     return e % 2 == 0 ? pts.front() : pts.back();
   };
-  const auto endInfo = [&](std::size_t e) { return classify(pieces[e / 2].curve.ends[e % 2], pieces[e / 2], o); };
+  std::vector<EndInfo> infoOf(2 * pieces.size());  // by end id, classified once
+  for (std::size_t e : ends) infoOf[e] = classify(pieces[e / 2].curve.ends[e % 2], pieces[e / 2], o);
+  const auto endInfo = [&](std::size_t e) -> const EndInfo& { return infoOf[e]; };
   // Single linkage within 2·tol (union-find over the ends).
   std::vector<std::size_t> parent(ends.size());
   std::iota(parent.begin(), parent.end(), 0);
