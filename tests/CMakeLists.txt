@@ -19,7 +19,7 @@ foreach(folder ${ZT_TEST_FOLDERS})
       target_link_libraries(zt_test_${folder} PRIVATE zonotrace::batch)
       target_include_directories(zt_test_${folder} SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
       target_link_libraries(zt_test_${folder} PRIVATE TKernel TKMath TKG2d TKG3d TKGeomBase TKBRep TKGeomAlgo
-                            TKTopAlgo TKBO TKPrim TKMesh TKShHealing TKXSBase TKSTEP CGAL::CGAL)
+                            TKTopAlgo TKBO TKPrim TKFillet TKBool TKMesh TKShHealing TKXSBase TKSTEP CGAL::CGAL)
       target_compile_definitions(zt_test_${folder} PRIVATE ZT_STEP_DIR="${PROJECT_SOURCE_DIR}/tests/data/step"
                                  ZT_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
     endif()

@@ -29,28 +29,13 @@
 #include <gp_Trsf.hxx>
 
 #include "batch_support.hpp"
+#include "section_support.hpp"
 #include "zonotrace/model/occt_access.hpp"
 
 using namespace zonotrace;
+using namespace zt_test;
 
 namespace {
-
-struct EdgeGeom {
-  Handle(Geom_Curve) c;
-  double f = 0, l = 0;
-  double tol = 0;  ///< BRep_Tool::Tolerance: how far OCCT says the edge curve may be from its faces
-};
-
-double distToEdges(const std::vector<EdgeGeom>& edges, const Point3& p) {
-  double best = INFINITY;
-  const gp_Pnt P(p[0], p[1], p[2]);
-  for (const auto& e : edges) {
-    best = std::min({best, P.Distance(e.c->Value(e.f)), P.Distance(e.c->Value(e.l))});
-    GeomAPI_ProjectPointOnCurve proj(P, e.c, e.f, e.l);
-    if (proj.NbPoints() > 0) best = std::min(best, proj.LowerDistance());
-  }
-  return best;
-}
 
 std::vector<EdgeGeom> sharedEdges(const model::Model& m, int a, int b) {
   TopTools_IndexedMapOfShape ea, eb;
@@ -170,40 +155,6 @@ TEST_P(OneModel, AtTheModelsOwnToleranceCurvesAreWithinTenTolOfTheSharedEdges) {
 }
 
 INSTANTIATE_TEST_SUITE_P(RealModels, OneModel, ::testing::Values("screw.step", "linkrods.step"));
-
-double polylineLength(const IntersectionCurve& c) {
-  double L = 0;
-  for (std::size_t k = 1; k < c.points.size(); ++k)
-    L += std::hypot(c.points[k][0] - c.points[k - 1][0], c.points[k][1] - c.points[k - 1][1], c.points[k][2] - c.points[k - 1][2]);
-  if (c.closed && c.points.size() > 2) {
-    const auto& a = c.points.front();
-    const auto& b = c.points.back();
-    L += std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-  }
-  return L;
-}
-
-double distToPolylines(const std::vector<IntersectionCurve>& cs, const Point3& p) {
-  double best = INFINITY;
-  for (const auto& c : cs) {
-    const std::size_t n = c.points.size();
-    for (std::size_t k = 0; k + 1 < n + (c.closed ? 1 : 0); ++k) {
-      const auto& a = c.points[k];
-      const auto& b = c.points[(k + 1) % n];
-      double ab[3], ap[3], t = 0, l2 = 0;
-      for (int i = 0; i < 3; ++i) {
-        ab[i] = b[static_cast<std::size_t>(i)] - a[static_cast<std::size_t>(i)];
-        ap[i] = p[static_cast<std::size_t>(i)] - a[static_cast<std::size_t>(i)];
-        t += ab[i] * ap[i];
-        l2 += ab[i] * ab[i];
-      }
-      t = l2 > 0 ? std::clamp(t / l2, 0.0, 1.0) : 0.0;
-      best = std::min(best, std::hypot(ap[0] - t * ab[0], ap[1] - t * ab[1], ap[2] - t * ab[2]));
-    }
-    if (n == 1) best = std::min(best, std::hypot(p[0] - c.points[0][0], p[1] - c.points[0][1], p[2] - c.points[0][2]));
-  }
-  return best;
-}
 
 // A model and a moved copy of it, interpenetrating. The screw's copy is rotated 20 degrees about
 // (0.3,0.2,1) through the origin and shifted by (2.1,1.3,3.7) (the README picture); other models
@@ -326,13 +277,10 @@ TEST_P(TwoModels, MatchesBRepAlgoAPISection) {
     // counts as agreeing if it lies within tol of both shapes (BRepExtrema_DistShapeShape).
     int offEdgesOnShapes = 0;
     double worstOffShape = 0;
+    // Distances to the faces, not to the solids (a point inside a solid is at distance 0 from it).
+    const TopoDS_Compound facesA = facesOf(model::occtShape(m)), facesB = facesOf(moved);
     const auto onBothShapes = [&](const Point3& p) {
-      const TopoDS_Vertex v = BRepBuilderAPI_MakeVertex(gp_Pnt(p[0], p[1], p[2]));
-      double d = 0;
-      for (const TopoDS_Shape* s : {&model::occtShape(m), &moved}) {
-        BRepExtrema_DistShapeShape dss(v, *s);
-        d = std::max(d, dss.IsDone() ? dss.Value() : 1e300);
-      }
+      const double d = std::max(distToShape(p, facesA), distToShape(p, facesB));
       worstOffShape = std::max(worstOffShape, d);
       return d <= run.tol;
     };

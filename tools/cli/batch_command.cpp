@@ -19,8 +19,8 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
     double tolerance = kDefaultTolerance;
     int threads = 0;
     std::uint64_t budget = 4'000'000;
-    double pairTimeLimit = 2;
-    bool resume = false;
+    double pairTimeLimit = 10;
+    bool resume = false, allowPartial = false;
     std::vector<std::string> shards;
     std::string mergeOut;
   };
@@ -30,7 +30,7 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
       "Intersect every face pair of a model (B-rep check) or of two models that can meet.\n"
       "Models: STEP (.step/.stp) or Catmull-Clark control meshes (.obj/.off). Output: JSON Lines,\n"
       "one record per candidate face pair, then a summary. Exit 0: every pair complete; 2: some\n"
-      "pair incomplete or failed; 1: bad input.");
+      "pair incomplete or failed, or some face not converted (without --allow-partial); 1: bad input.");
   b->add_option("models", args->models, "A [B]: one model (all pairs of distinct faces) or two (A x B)")
       ->required()
       ->expected(1, 2);
@@ -48,10 +48,14 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
   b->add_option("--transform-b", args->transform,
                 "twelve comma-separated numbers, 3x4 row-major [R|t] (x' = R x + t), applied to B "
                 "(with one model: B is a moved copy of A)");
-  b->add_option("--budget", args->budget, "work budget per patch pair (box pairs)")->check(countOption());
+  b->add_option("--budget", args->budget, "work budget per face pair (box pairs and root-isolation steps, shared by its patch pairs)")->check(countOption());
   b->add_option("--pair-time-limit", args->pairTimeLimit,
-                "seconds per patch pair before it ends incomplete with reason 'time limit' (0: none; default 2)")
+                "seconds per face pair (all its patch pairs) before it ends incomplete with reason "
+                "'time limit' (0: none; default 10)")
       ->check(CLI::NonNegativeNumber);
+  b->add_flag("--allow-partial", args->allowPartial,
+              "exit 0 even when some faces could not be converted (they are skipped, warned about and "
+              "listed in the summary either way)");
   args->engine = "zonotrace";
   b->add_option("--engine", args->engine, "zonotrace (certified) | occt (OpenCASCADE GeomInt_IntSS reference)")
       ->check(CLI::IsMember({"zonotrace", "occt"}))
@@ -68,6 +72,7 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
       o.progress = batch::parseProgressMode(args->progress);
       o.shard = batch::parseShard(args->shard);
       o.resume = args->resume;
+      o.allowPartial = args->allowPartial;
       o.output = args->output;
       o.engine = batch::parseEngine(args->engine);
       if (!args->transform.empty()) o.transformB = model::parseAffineMap(args->transform);

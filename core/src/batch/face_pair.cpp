@@ -166,9 +166,25 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
     std::vector<IsolatedPoint> isolated;
     std::size_t incomplete = 0;
     std::string firstReason;
+    // The face pair's time limit and work budget are shared by its patch pairs: each gets what
+    // the ones before it left, and once either is spent the rest are not started (and counted).
+    std::uint64_t workUsed = 0;
     for (std::size_t pairIndex = 0; pairIndex < c.patchPairs.size(); ++pairIndex) {
       const auto [pa, pb] = c.patchPairs[pairIndex];
-      const IntersectionResult r = solver(A.patches()[pa].patch, B.patches()[pb].patch, options);
+      IntersectOptions po = options;
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const bool outOfTime = options.timeLimit > 0 && elapsed >= options.timeLimit;
+      const bool outOfWork = workUsed >= options.workBudget;
+      if (outOfTime || outOfWork) {
+        const std::size_t left = c.patchPairs.size() - pairIndex;
+        if (incomplete == 0) firstReason = outOfTime ? "face pair time limit" : "face pair work budget";
+        incomplete += left;
+        break;
+      }
+      if (options.timeLimit > 0) po.timeLimit = options.timeLimit - elapsed;
+      po.workBudget = options.workBudget - workUsed;
+      const IntersectionResult r = solver(A.patches()[pa].patch, B.patches()[pb].patch, po);
+      workUsed += r.stats.boxPairsTested;
       if (r.status != ResultStatus::Complete) {
         if (incomplete++ == 0) firstReason = r.statusReason.empty() ? "incomplete" : r.statusReason;
       }

@@ -1,4 +1,6 @@
 // The batch job: models → broad phase → parallel face pairs → JSON Lines (ordered), resume, shards, merge.
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cctype>
@@ -74,11 +76,15 @@ namespace {
 struct Counts {
   std::uint64_t complete = 0, incomplete = 0, error = 0, curves = 0, closed = 0, isolated = 0;
   double seconds = 0;
+  nlohmann::json unfinished = nlohmann::json::array();  ///< face pairs not complete: which and why
   void add(const nlohmann::json& r) {
     const std::string st = r.value("status", std::string());
     if (st == "complete") ++complete;
     else if (st == "incomplete") ++incomplete;
     else ++error;
+    if (st != "complete")
+      unfinished.push_back({{"face_a", r.at("face_a")}, {"face_b", r.at("face_b")}, {"status", st},
+                            {"reason", r.value("error", std::string())}});
     for (const auto& c : r.at("curves")) {
       ++curves;
       if (c.value("closed", false)) ++closed;
@@ -139,12 +145,21 @@ int runJob(const JobOptions& o, std::ostream& err) {
   } catch (const std::exception& e) {
     return fail(e.what());
   }
+  std::size_t facesLost = 0;
   for (const model::Model* m : {&A, twoModels ? &B : nullptr}) {
     if (m == nullptr) continue;
+    std::size_t lost = 0;
     for (const auto& f : m->faces())
-      if (!f.error.empty())
+      if (!f.error.empty()) {
+        ++lost;
         err << "zonotrace batch: " << m->path() << ": face " << f.index << " (" << f.surfaceType
             << ") not converted, skipped: " << f.error << "\n";
+      }
+    if (lost > 0)
+      err << "zonotrace batch: warning: " << m->path() << ": " << lost << " of " << m->faces().size()
+          << " faces not converted; their intersections are missing from the output"
+          << (o.allowPartial ? " (--allow-partial)" : " (exit status 2; --allow-partial accepts it)") << "\n";
+    facesLost += lost;
   }
   const model::Model& Bref = twoModels ? B : A;
   const BroadPhaseResult bp = broadPhase(A, twoModels ? &B : nullptr, o.tolerance);
@@ -263,6 +278,7 @@ int runJob(const JobOptions& o, std::ostream& err) {
   s["patches_b"] = Bref.patches().size();
   s["face_errors_a"] = faceErrors(A);
   s["face_errors_b"] = faceErrors(Bref);
+  s["allow_partial"] = o.allowPartial;
   s["all_face_pairs"] = bp.allFacePairs;
   s["all_patch_pairs"] = bp.allPatchPairs;
   s["candidate_face_pairs"] = bp.facePairs.size();
@@ -278,7 +294,12 @@ int runJob(const JobOptions& o, std::ostream& err) {
   s["closed_curves"] = counts.closed;
   s["isolated_points"] = counts.isolated;
   s["pair_seconds"] = counts.seconds;
+  s["unfinished_pairs"] = counts.unfinished;
   s["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  {  // the process's peak resident memory (models, broad phase and every worker's face pairs)
+    struct rusage ru {};
+    if (getrusage(RUSAGE_SELF, &ru) == 0) s["peak_rss_mb"] = static_cast<double>(ru.ru_maxrss) / 1024.0;
+  }
   *out << nlohmann::json{{"summary", s}}.dump() << '\n';
   out->flush();
   if (!*out) return fail((jsonlPath.empty() ? std::string("stdout") : jsonlPath) + ": write failed");
@@ -312,7 +333,7 @@ int runJob(const JobOptions& o, std::ostream& err) {
     }
   }
 #endif
-  return (counts.incomplete + counts.error) == 0 ? 0 : 2;
+  return (counts.incomplete + counts.error) == 0 && (facesLost == 0 || o.allowPartial) ? 0 : 2;
 }
 
 int mergeShards(const std::vector<std::string>& inputs, const std::string& output, std::ostream& err) {
@@ -377,6 +398,7 @@ int mergeShards(const std::vector<std::string>& inputs, const std::string& outpu
   s["closed_curves"] = counts.closed;
   s["isolated_points"] = counts.isolated;
   s["pair_seconds"] = counts.seconds;
+  s["unfinished_pairs"] = counts.unfinished;
   s["seconds"] = seconds;  // wall time of the slowest shard
   *out << nlohmann::json{{"summary", s}}.dump() << '\n';
   out->flush();
@@ -386,7 +408,9 @@ int mergeShards(const std::vector<std::string>& inputs, const std::string& outpu
     err << "zonotrace merge: " << recs.size() << " of " << expected << " face pairs present (a shard is missing or unfinished)\n";
     return 2;
   }
-  return (counts.incomplete + counts.error) == 0 ? 0 : 2;
+  const bool facesLost = s.value("face_errors_a", nlohmann::json::array()).size() +
+                              s.value("face_errors_b", nlohmann::json::array()).size() > 0;
+  return (counts.incomplete + counts.error) == 0 && (!facesLost || s.value("allow_partial", false)) ? 0 : 2;
 }
 
 }  // namespace zonotrace::batch

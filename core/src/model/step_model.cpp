@@ -153,8 +153,20 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
       {  // a periodic direction spans at most one period; a B-spline face stays inside its surface
         double a0, a1, b0, b1;
         surf->Bounds(a0, a1, b0, b1);
-        if (surf->IsUPeriodic() && u1 - u0 > surf->UPeriod()) u1 = u0 + surf->UPeriod();
-        if (surf->IsVPeriodic() && v1 - v0 > surf->VPeriod()) v1 = v0 + surf->VPeriod();
+        // A face closed around a periodic direction has bounds one period apart up to the
+        // rounding of its pcurves (u in [-4e-13, 2 pi] from a boolean cut): such a range is the
+        // whole period, started at the nearest multiple of it when it is that close to one.
+        // GeomConvert cannot convert a full period that starts a rounding step away from its own
+        // span ends (a zero-length first span: NCollection_Array2::Allocate).
+        const auto wholePeriod = [](double& lo, double& hi, double period) {
+          const double slack = 1e-9 * period;
+          if (hi - lo < period - slack) return;
+          const double k = std::round(lo / period) * period;
+          if (std::abs(lo - k) <= slack) lo = k;
+          hi = lo + period;
+        };
+        if (surf->IsUPeriodic()) wholePeriod(u0, u1, surf->UPeriod());
+        if (surf->IsVPeriodic()) wholePeriod(v0, v1, surf->VPeriod());
         if (!surf->IsUPeriodic()) u0 = std::max(u0, a0), u1 = std::min(u1, a1);
         if (!surf->IsVPeriodic()) v0 = std::max(v0, b0), v1 = std::min(v1, b1);
       }
@@ -191,6 +203,17 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
       TColStd_Array1OfReal uk(1, nu + 1), vk(1, nv + 1);
       conv.UKnots(uk);
       conv.VKnots(vk);
+      // Segment() on a periodic B-spline may return the range a whole number of periods away
+      // from the face's (v in [160.0, 320.6] for a face trimmed in [-0.6, 160.0]): the knots are
+      // shifted back, or the face's pcurves would classify every point of its patches outside.
+      const auto unshift = [](TColStd_Array1OfReal& knots, double lo, bool periodic, double period) {
+        if (!periodic || period <= 0) return;
+        const double shift = std::round((knots(knots.Lower()) - lo) / period) * period;
+        if (shift != 0)
+          for (int i = knots.Lower(); i <= knots.Upper(); ++i) knots(i) -= shift;
+      };
+      unshift(uk, u0, surf->IsUPeriodic(), surf->IsUPeriodic() ? surf->UPeriod() : 0);
+      unshift(vk, v0, surf->IsVPeriodic(), surf->IsVPeriodic() ? surf->VPeriod() : 0);
       int k = 0;
       for (int i = 1; i <= nu; ++i)
         for (int j = 1; j <= nv; ++j) {
@@ -202,6 +225,30 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
           fp.affineMap = affine;
           patches.push_back(std::move(fp));
         }
+      // Every patch must be its face: the face's surface at the mapped parameters is the patch
+      // point. A conversion that moved the parameters (a period, a reparametrisation) is an
+      // error here, reported with the face, never a silently empty answer downstream.
+      const double slackU = 1e-9 * (u1 - u0), slackV = 1e-9 * (v1 - v0);
+      for (std::size_t p = firstPatch; p < patches.size(); ++p) {
+        const ParamBox& b = patches[p].faceBox;
+        if (affine && !(b.u0 >= u0 - slackU && b.u1 <= u1 + slackU && b.v0 >= v0 - slackV && b.v1 <= v1 + slackV))
+          throw ModelError("patch " + std::to_string(patches[p].indexInFace) +
+                           " lies outside the face's parameter bounds (conversion error)");
+      }
+      for (std::size_t p = firstPatch; p < patches.size() && affine; ++p) {
+        const FacePatch& fp = patches[p];
+        const double scale = std::max(1.0, fp.patch.maxAbsCoordinate());
+        for (const double st : {0.25, 0.5, 0.75}) {
+          const Vec3 q = fp.patch.evaluate(st, 1 - st);
+          const double u = fp.faceBox.u0 + st * (fp.faceBox.u1 - fp.faceBox.u0);
+          const double v = fp.faceBox.v0 + (1 - st) * (fp.faceBox.v1 - fp.faceBox.v0);
+          const gp_Pnt P = surf->Value(u, v);
+          const double d = std::hypot(P.X() - q[0], P.Y() - q[1], P.Z() - q[2]);
+          if (!(d <= 1e-9 * scale))
+            throw ModelError("patch " + std::to_string(fp.indexInFace) + " is " + std::to_string(d) +
+                             " from the face's surface at the same parameters (conversion error)");
+        }
+      }
     } catch (const Standard_Failure& f) {
       info.error = occtMessage(f);
     } catch (const std::exception& e) {

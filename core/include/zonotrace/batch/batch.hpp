@@ -59,6 +59,9 @@ struct FacePairRecord {
 };
 
 /// Runs the engine on every candidate patch pair, maps to face parameters, stitches, clips to trims.
+/// `options.timeLimit` (seconds, 0: none) and `options.workBudget` hold for the face pair as a
+/// whole: each patch pair gets what is left, and a face pair that reaches either ends
+/// `incomplete` with the reason and the number of patch pairs not finished or not started.
 FacePairRecord intersectFacePair(const model::Model& a, const model::Model& b, const FacePairCandidates& c,
                                  const PatchSolver& solver, const IntersectOptions& options);
 
@@ -78,17 +81,21 @@ struct JobOptions {
   std::string modelA, modelB;                 ///< modelB empty: one-model check
   std::optional<model::AffineMap> transformB;  ///< applied to B (or to the copy of A when B is A)
   double tolerance = kDefaultTolerance;
-  std::uint64_t workBudget = 4'000'000;
-  double pairTimeLimit = 2;                   ///< seconds per patch pair (0: none); then incomplete
+  std::uint64_t workBudget = 4'000'000;       ///< work units per face pair (shared by its patch pairs)
+  double pairTimeLimit = 10;                  ///< seconds per face pair (0: none); then incomplete
   int threads = 0;                            ///< 0: hardware concurrency
   ProgressMode progress = ProgressMode::Auto;
   Shard shard;
   bool resume = false;
   std::string output;                         ///< .jsonl path, or empty for stdout
   Engine engine = Engine::Zonotrace;
+  /// Faces that could not be converted to patches are skipped either way (one warning line each
+  /// and one with their count on `err`, listed in the summary); false: they make the exit status 2.
+  bool allowPartial = false;
 };
 
-/// Runs the job. Exit status: 0 every pair complete, 2 some pair incomplete or failed,
+/// Runs the job. Exit status: 0 every pair complete (and every face converted, or allowPartial),
+/// 2 some pair incomplete or failed, or some face not converted without allowPartial,
 /// 1 a fatal error (bad file, bad options) after one clear line on `err`.
 int runJob(const JobOptions& options, std::ostream& err);
 
