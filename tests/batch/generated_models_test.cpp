@@ -161,15 +161,13 @@ ModelOutcome runModel(unsigned seed) {
   const auto nearEnd = [&](const Point3& p) {
     return std::any_of(ends.begin(), ends.end(), [&](const Point3& e) { return dist3(p, e) < kEndRadius; });
   };
-  // Distances to faces (a point inside a solid is at distance 0 from the solid): to the boundary
-  // of both parts for the Section's points, to the record's own two faces for ours.
-  const TopoDS_Compound facesA = facesOf(model::occtShape(m)), facesB = facesOf(moved);
-  std::vector<TopoDS_Shape> movedFaces;
-  for (TopExp_Explorer ex(moved, TopAbs_FACE); ex.More(); ex.Next()) movedFaces.push_back(ex.Current());
-  const auto distToShapes = [&](const Point3& p) { return std::max(distToShape(p, facesA), distToShape(p, facesB)); };
+  // Distances to the faces (a point inside a solid is at distance 0 from the solid): to the
+  // boundary of both parts for the Section's points, to the record's own two faces for ours.
+  std::vector<TopoDS_Face> movedFaces;
+  for (TopExp_Explorer ex(moved, TopAbs_FACE); ex.More(); ex.Next()) movedFaces.push_back(TopoDS::Face(ex.Current()));
+  const auto distToShapes = [&](const Point3& p) { return std::max(distToFaces(p, model::occtShape(m)), distToFaces(p, moved)); };
   const auto distToPairFaces = [&](const Point3& p, std::pair<int, int> fp) {
-    return std::max(distToShape(p, model::occtFace(m, fp.first)),
-                    distToShape(p, movedFaces.at(static_cast<std::size_t>(fp.second))));
+    return std::max(distToFace(p, model::occtFace(m, fp.first)), distToFace(p, movedFaces.at(static_cast<std::size_t>(fp.second))));
   };
   const bool verbose = envUnsigned("ZT_BREP_VERBOSE", 0) != 0;
   if (verbose) std::cout << "  zonotrace batch " << path << " --transform-b " << matrixText(T) << "\n";
@@ -180,9 +178,12 @@ ModelOutcome runModel(unsigned seed) {
     for (std::size_t k = 0; k < c.points.size(); k += step) {
       ++out.ourPoints;
       double d = distToEdges(sectionEdges, c.points[k]);
+      const bool end = nearEnd(c.points[k]);
       if (d >= 10 * kTol) {
+        // On both faces: within tol of both surfaces, and inside both trims (at an end, on the
+        // trim within its band, so within a few tol of the trimmed face).
         const double ds = distToPairFaces(c.points[k], pairOf[ci]);
-        if (ds <= kTol) {
+        if (ds <= (end ? 10 : 1) * kTol) {
           ++out.extraOnShapes;
           d = 0;
         } else if (verbose) {
@@ -190,7 +191,7 @@ ModelOutcome runModel(unsigned seed) {
                     << ": " << d << " from the Section, " << ds << " from the pair's faces\n";
         }
       }
-      double& w = nearEnd(c.points[k]) ? out.worstEnd : out.worstOurs;
+      double& w = end ? out.worstEnd : out.worstOurs;
       w = std::max(w, d);
     }
   }

@@ -6,10 +6,14 @@
 
 #include <BRepBuilderAPI_MakeVertex.hxx>
 #include <BRepExtrema_DistShapeShape.hxx>
-#include <BRep_Builder.hxx>
+#include <BRepClass_FaceClassifier.hxx>
+#include <BRep_Tool.hxx>
+#include <GeomAPI_ProjectPointOnSurf.hxx>
+#include <Geom_Surface.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Face.hxx>
 #include <GeomAPI_ProjectPointOnCurve.hxx>
 #include <TopExp_Explorer.hxx>
-#include <TopoDS_Compound.hxx>
 #include <TopoDS_Vertex.hxx>
 #include <Geom_Curve.hxx>
 #include <gp_Pnt.hxx>
@@ -38,21 +42,43 @@ inline double distToEdges(const std::vector<EdgeGeom>& edges, const Point3& p) {
   return best;
 }
 
-/// The faces of `s` as a compound: distances to it are distances to the boundary surface.
-/// (BRepExtrema_DistShapeShape against a solid is 0 for a point inside the solid.)
-inline TopoDS_Compound facesOf(const TopoDS_Shape& s) {
-  TopoDS_Compound c;
-  BRep_Builder b;
-  b.MakeCompound(c);
-  for (TopExp_Explorer ex(s, TopAbs_FACE); ex.More(); ex.Next()) b.Add(c, ex.Current());
-  return c;
-}
-
 /// OCCT's distance from point p to shape s (faces, edges or a compound of them); 1e300 on failure.
 inline double distToShape(const Point3& p, const TopoDS_Shape& s) {
   const TopoDS_Vertex v = BRepBuilderAPI_MakeVertex(gp_Pnt(p[0], p[1], p[2]));
   BRepExtrema_DistShapeShape d(v, s);
   return d.IsDone() ? d.Value() : 1e300;
+}
+
+/// OCCT's distance from p to the trimmed face f, robust to periodic faces: the point is projected
+/// onto the face's surface (GeomAPI_ProjectPointOnSurf) and the foot classified by
+/// BRepClass_FaceClassifier in every periodic representative (u ± period, v ± period), since a
+/// face's pcurves may lie in any of them (a torus face trimmed across its v seam has pcurves in
+/// v in [-1.9, 2.0]); inside: the distance to the surface; otherwise BRepExtrema_DistShapeShape
+/// (which projects into one representative only, and so can call such a face's inner points
+/// 1.6 mm away from it).
+inline double distToFace(const Point3& p, const TopoDS_Face& f) {
+  const gp_Pnt P(p[0], p[1], p[2]);
+  const Handle(Geom_Surface) s = BRep_Tool::Surface(f);
+  GeomAPI_ProjectPointOnSurf proj(P, s);
+  if (proj.NbPoints() > 0) {
+    double u = 0, v = 0;
+    proj.LowerDistanceParameters(u, v);
+    const double pu = s->IsUPeriodic() ? s->UPeriod() : 0, pv = s->IsVPeriodic() ? s->VPeriod() : 0;
+    for (int i = -1; i <= 1; ++i)
+      for (int j = -1; j <= 1; ++j) {
+        if ((i != 0 && pu == 0) || (j != 0 && pv == 0)) continue;
+        BRepClass_FaceClassifier c(f, gp_Pnt2d(u + i * pu, v + j * pv), 1e-9);
+        if (c.State() == TopAbs_IN || c.State() == TopAbs_ON) return proj.LowerDistance();
+      }
+  }
+  return distToShape(p, f);
+}
+
+/// The smallest distToFace over the faces of s.
+inline double distToFaces(const Point3& p, const TopoDS_Shape& s) {
+  double best = 1e300;
+  for (TopExp_Explorer ex(s, TopAbs_FACE); ex.More(); ex.Next()) best = std::min(best, distToFace(p, TopoDS::Face(ex.Current())));
+  return best;
 }
 
 inline double polylineLength(const IntersectionCurve& c) {

@@ -278,9 +278,8 @@ TEST_P(TwoModels, MatchesBRepAlgoAPISection) {
     int offEdgesOnShapes = 0;
     double worstOffShape = 0;
     // Distances to the faces, not to the solids (a point inside a solid is at distance 0 from it).
-    const TopoDS_Compound facesA = facesOf(model::occtShape(m)), facesB = facesOf(moved);
     const auto onBothShapes = [&](const Point3& p) {
-      const double d = std::max(distToShape(p, facesA), distToShape(p, facesB));
+      const double d = std::max(distToFaces(p, model::occtShape(m)), distToFaces(p, moved));
       worstOffShape = std::max(worstOffShape, d);
       return d <= run.tol;
     };

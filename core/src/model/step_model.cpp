@@ -94,6 +94,19 @@ double nearestPeriodic(double x, double ref, double period) {
   return x - period * std::round((x - ref) / period);
 }
 
+/// The face parameters of a point P on the face's surface: the exact projection (GeomLib_Tool),
+/// in each periodic direction the representative nearest (uc, vc).
+Point2 projectToSurface(const Handle(Geom_Surface)& surf, const Vec3& P, double uc, double vc) {
+  double u = 0, v = 0;
+  try {
+    GeomLib_Tool::Parameters(surf, gp_Pnt(P[0], P[1], P[2]), 1e300, u, v);
+  } catch (const Standard_Failure&) {
+  }
+  if (surf->IsUPeriodic()) u = nearestPeriodic(u, uc, surf->UPeriod());
+  if (surf->IsVPeriodic()) v = nearestPeriodic(v, vc, surf->VPeriod());
+  return {u, v};
+}
+
 }  // namespace
 
 void ModelBuilder::loadStep(Model& m, const std::string& path) {
@@ -173,65 +186,136 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
       info.bounds = {u0, u1, v0, v1};
       if (!(u1 > u0) || !(v1 > v0)) throw ModelError("empty parameter bounds");
 
-      Handle(Geom_BSplineSurface) bs;
+      std::vector<Handle(Geom_BSplineSurface)> pieces;  // B-splines whose Bézier spans are the patches
+      std::vector<ParamBox> pieceRanges;  // the face (u,v) range each piece was made for
       bool affine = true;
       if (info.surfaceType == "bspline") {
-        bs = Handle(Geom_BSplineSurface)::DownCast(surf->Copy());
+        Handle(Geom_BSplineSurface) bs = Handle(Geom_BSplineSurface)::DownCast(surf->Copy());
         double a0, a1, b0, b1;
         bs->Bounds(a0, a1, b0, b1);
         const double eps = 1e-12 * std::max({1.0, std::abs(a0), std::abs(a1), std::abs(b0), std::abs(b1)});
         if (u0 > a0 + eps || u1 < a1 - eps || v0 > b0 + eps || v1 < b1 - eps || bs->IsUPeriodic() ||
             bs->IsVPeriodic())
           bs->Segment(u0, u1, v0, v1);
+        pieces.push_back(bs);
+        pieceRanges.push_back({u0, u1, v0, v1});
       } else if (info.surfaceType == "bezier") {
         // A Bézier surface is one span over [0,1]²: convert, then cut at the face bounds.
-        bs = GeomConvert::SurfaceToBSplineSurface(surf);
+        Handle(Geom_BSplineSurface) bs = GeomConvert::SurfaceToBSplineSurface(surf);
         bs->Segment(u0, u1, v0, v1);
+        pieces.push_back(bs);
+        pieceRanges.push_back({u0, u1, v0, v1});
       } else if (info.surfaceType == "plane" || info.surfaceType == "cylinder" || info.surfaceType == "cone" ||
                  info.surfaceType == "sphere" || info.surfaceType == "torus" || info.surfaceType == "revolution" ||
                  info.surfaceType == "extrusion") {
-        // Infinite or periodic: trim to the face's UV bounds first, then convert exactly (rational).
-        Handle(Geom_RectangularTrimmedSurface) trimmed = new Geom_RectangularTrimmedSurface(surf, u0, u1, v0, v1);
-        bs = GeomConvert::SurfaceToBSplineSurface(trimmed);
+        // Infinite or periodic: trimmed to the face's UV bounds, then converted exactly (rational).
+        // A periodic direction is converted in pieces of at most half a period: GeomConvert
+        // does not keep the start of a (nearly) whole period (a torus face trimmed to
+        // [1.3745, 1.3745 + 2 pi] came back over [1.4042, 1.4042 + 2 pi], so the face points in
+        // [1.3745, 1.4042] were classified outside its trims and a curve there was lost), and
+        // Geom_RectangularTrimmedSurface moves a range into its own period ([7.65, 10.80] comes
+        // back as [1.37, 4.51]): each patch's face parameters are taken in the representative of
+        // the range its piece was made for.
+        const auto spans = [](double lo, double hi, bool periodic, double period) {
+          const int n = periodic ? std::max(1, static_cast<int>(std::ceil((hi - lo) / (0.5 * period) - 1e-9))) : 1;
+          std::vector<double> cuts;
+          for (int i = 0; i <= n; ++i) cuts.push_back(i == n ? hi : lo + (hi - lo) * i / n);
+          return cuts;
+        };
+        const std::vector<double> us = spans(u0, u1, surf->IsUPeriodic(), surf->IsUPeriodic() ? surf->UPeriod() : 0);
+        const std::vector<double> vs = spans(v0, v1, surf->IsVPeriodic(), surf->IsVPeriodic() ? surf->VPeriod() : 0);
+        for (std::size_t i = 0; i + 1 < us.size(); ++i)
+          for (std::size_t j = 0; j + 1 < vs.size(); ++j) {
+            Handle(Geom_RectangularTrimmedSurface) trimmed =
+                new Geom_RectangularTrimmedSurface(surf, us[i], us[i + 1], vs[j], vs[j + 1]);
+            pieces.push_back(GeomConvert::SurfaceToBSplineSurface(trimmed));
+            pieceRanges.push_back({us[i], us[i + 1], vs[j], vs[j + 1]});
+          }
         affine = false;  // conic arcs in rational form are not parametrised by angle
       } else {
         throw ModelError(info.surfaceType + " surface has no exact rational Bezier form");
       }
-      if (bs.IsNull()) throw ModelError("conversion to B-spline failed");
-      GeomConvert_BSplineSurfaceToBezierSurface conv(bs);
-      const int nu = conv.NbUPatches(), nv = conv.NbVPatches();
-      TColStd_Array1OfReal uk(1, nu + 1), vk(1, nv + 1);
-      conv.UKnots(uk);
-      conv.VKnots(vk);
-      // Segment() on a periodic B-spline may return the range a whole number of periods away
-      // from the face's (v in [160.0, 320.6] for a face trimmed in [-0.6, 160.0]): the knots are
-      // shifted back, or the face's pcurves would classify every point of its patches outside.
-      const auto unshift = [](TColStd_Array1OfReal& knots, double lo, bool periodic, double period) {
-        if (!periodic || period <= 0) return;
-        const double shift = std::round((knots(knots.Lower()) - lo) / period) * period;
-        if (shift != 0)
-          for (int i = knots.Lower(); i <= knots.Upper(); ++i) knots(i) -= shift;
-      };
-      unshift(uk, u0, surf->IsUPeriodic(), surf->IsUPeriodic() ? surf->UPeriod() : 0);
-      unshift(vk, v0, surf->IsVPeriodic(), surf->IsVPeriodic() ? surf->VPeriod() : 0);
       int k = 0;
-      for (int i = 1; i <= nu; ++i)
-        for (int j = 1; j <= nv; ++j) {
-          FacePatch fp;
-          fp.patch = toPatch(conv.Patch(i, j), info.index, k);
-          fp.face = info.index;
-          fp.indexInFace = k++;
-          fp.faceBox = {uk(i), uk(i + 1), vk(j), vk(j + 1)};
-          fp.affineMap = affine;
-          patches.push_back(std::move(fp));
+      for (std::size_t pi = 0; pi < pieces.size(); ++pi) {
+        const Handle(Geom_BSplineSurface)& bs = pieces[pi];
+        if (bs.IsNull()) throw ModelError("conversion to B-spline failed");
+        double k0, k1, l0, l1;
+        bs->Bounds(k0, k1, l0, l1);
+        const ParamBox& range = pieceRanges[pi];
+        // Non-affine patches: where in the piece's range the span lies (knots mapped linearly; only
+        // used to choose the periodic representative of the projected corners, below).
+        const auto inRange = [](double x, double a0, double a1, double b0, double b1) {
+          return a1 > a0 ? b0 + (x - a0) / (a1 - a0) * (b1 - b0) : b0;
+        };
+        GeomConvert_BSplineSurfaceToBezierSurface conv(bs);
+        const int nu = conv.NbUPatches(), nv = conv.NbVPatches();
+        TColStd_Array1OfReal uk(1, nu + 1), vk(1, nv + 1);
+        conv.UKnots(uk);
+        conv.VKnots(vk);
+        // Segment() on a periodic B-spline may return the range a whole number of periods away
+        // from the face's (v in [160.0, 320.6] for a face trimmed in [-0.6, 160.0]): the knots are
+        // shifted back, or the face's pcurves would classify every point of its patches outside.
+        const auto unshift = [](TColStd_Array1OfReal& knots, double lo, bool periodic, double period) {
+          if (!periodic || period <= 0) return;
+          const double shift = std::round((knots(knots.Lower()) - lo) / period) * period;
+          if (shift != 0)
+            for (int i = knots.Lower(); i <= knots.Upper(); ++i) knots(i) -= shift;
+        };
+        if (affine) {
+          unshift(uk, u0, surf->IsUPeriodic(), surf->IsUPeriodic() ? surf->UPeriod() : 0);
+          unshift(vk, v0, surf->IsVPeriodic(), surf->IsVPeriodic() ? surf->VPeriod() : 0);
         }
-      // Every patch must be its face: the face's surface at the mapped parameters is the patch
-      // point. A conversion that moved the parameters (a period, a reparametrisation) is an
-      // error here, reported with the face, never a silently empty answer downstream.
+        for (int i = 1; i <= nu; ++i)
+          for (int j = 1; j <= nv; ++j) {
+            FacePatch fp;
+            fp.patch = toPatch(conv.Patch(i, j), info.index, k);
+            fp.face = info.index;
+            fp.indexInFace = k++;
+            fp.faceBox = {uk(i), uk(i + 1), vk(j), vk(j + 1)};
+            if (!affine)
+              fp.faceBox = {inRange(uk(i), k0, k1, range.u0, range.u1), inRange(uk(i + 1), k0, k1, range.u0, range.u1),
+                            inRange(vk(j), l0, l1, range.v0, range.v1), inRange(vk(j + 1), l0, l1, range.v0, range.v1)};
+            fp.affineMap = affine;
+            patches.push_back(std::move(fp));
+          }
+      }
+      // Non-affine patches (conic arcs in rational form, not parametrised by angle): the face box
+      // is the span's knots in the piece's range. GeomConvert's conic conversions put the knots
+      // at the arc ends' angles, so the box is exact; checked below where the corners' angles are
+      // defined (not at a pole or apex), and the patch's centre must project into its box.
+      for (std::size_t p = firstPatch; p < patches.size(); ++p) {
+        const FacePatch& fp = patches[p];
+        if (fp.affineMap) continue;
+        const ParamBox& b = fp.faceBox;
+        const double su = 1e-9 * (u1 - u0) + 1e-9 * (b.u1 - b.u0), sv = 1e-9 * (v1 - v0) + 1e-9 * (b.v1 - b.v0);
+        const double uc = 0.5 * (b.u0 + b.u1), vc = 0.5 * (b.v0 + b.v1);
+        const auto check = [&](double s, double t, double eu, double ev, bool exact) {
+          const Point2 q = projectToSurface(surf, fp.patch.evaluate(s, t), uc, vc);
+          gp_Pnt P;
+          gp_Vec du, dv;
+          surf->D1(q[0], q[1], P, du, dv);
+          const double scale = std::max(1.0, fp.patch.maxAbsCoordinate());
+          const bool uDefined = du.Magnitude() > 1e-9 * scale, vDefined = dv.Magnitude() > 1e-9 * scale;
+          const bool bad = exact ? ((uDefined && std::abs(q[0] - eu) > su) || (vDefined && std::abs(q[1] - ev) > sv))
+                                 : (q[0] < b.u0 - su || q[0] > b.u1 + su || q[1] < b.v0 - sv || q[1] > b.v1 + sv);
+          if (bad)
+            throw ModelError("patch " + std::to_string(fp.indexInFace) + " point (" + std::to_string(s) + "," +
+                             std::to_string(t) + ") is not at its face parameters (conversion error)");
+        };
+        check(0, 0, b.u0, b.v0, true);
+        check(1, 0, b.u1, b.v0, true);
+        check(0, 1, b.u0, b.v1, true);
+        check(1, 1, b.u1, b.v1, true);
+        check(0.5, 0.5, uc, vc, false);
+      }
+      // Every patch must be its face: its face box inside the face's bounds, and (affine maps)
+      // the face's surface at the mapped parameters the patch point. A conversion that moved the
+      // parameters (a period, a reparametrisation) is an error here, reported with the face,
+      // never a silently empty answer downstream.
       const double slackU = 1e-9 * (u1 - u0), slackV = 1e-9 * (v1 - v0);
       for (std::size_t p = firstPatch; p < patches.size(); ++p) {
         const ParamBox& b = patches[p].faceBox;
-        if (affine && !(b.u0 >= u0 - slackU && b.u1 <= u1 + slackU && b.v0 >= v0 - slackV && b.v1 <= v1 + slackV))
+        if (!(b.u0 >= u0 - slackU && b.u1 <= u1 + slackU && b.v0 >= v0 - slackV && b.v1 <= v1 + slackV))
           throw ModelError("patch " + std::to_string(patches[p].indexInFace) +
                            " lies outside the face's parameter bounds (conversion error)");
       }
@@ -267,13 +351,6 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
     const double extent = std::max(b.u1 - b.u0, b.v1 - b.v0);
     if (faces[fi].error.empty() && extent > 0) I.trims[fi] = TrimPolygon::build(I.faces[fi], 1e-9 * extent);
   }
-  // Face boxes of non-affine patches: the face parameters of their corners (exact projections).
-  for (std::size_t p = 0; p < patches.size(); ++p) {
-    if (patches[p].affineMap) continue;
-    const Point2 a = m.faceParams(p, 0, 0), b = m.faceParams(p, 1, 1);
-    patches[p].faceBox = {std::min(a[0], b[0]), std::max(a[0], b[0]), std::min(a[1], b[1]), std::max(a[1], b[1])};
-  }
-
   // Adjacency through shared edges (non-degenerate) and shared vertices.
   auto record = [&](TopAbs_ShapeEnum kind, std::set<std::pair<int, int>>& out) {
     TopTools_IndexedDataMapOfShapeListOfShape anc;
@@ -298,16 +375,7 @@ Point2 Model::faceParams(std::size_t patch, double s, double t) const {
   if (fp.affineMap) return {b.u0 + s * (b.u1 - b.u0), b.v0 + t * (b.v1 - b.v0)};
   // Exact projection of the untransformed patch point onto the face's analytic surface.
   const Handle(Geom_Surface)& surf = impl_->surfaces[static_cast<std::size_t>(fp.face)];
-  const Vec3 P = impl_->original[patch].evaluate(s, t);
-  double u = 0, v = 0;
-  try {
-    GeomLib_Tool::Parameters(surf, gp_Pnt(P[0], P[1], P[2]), 1e300, u, v);
-  } catch (const Standard_Failure&) {
-  }
-  const double uc = 0.5 * (b.u0 + b.u1), vc = 0.5 * (b.v0 + b.v1);
-  if (surf->IsUPeriodic()) u = nearestPeriodic(u, uc, surf->UPeriod());
-  if (surf->IsVPeriodic()) v = nearestPeriodic(v, vc, surf->VPeriod());
-  return {u, v};
+  return projectToSurface(surf, impl_->original[patch].evaluate(s, t), 0.5 * (b.u0 + b.u1), 0.5 * (b.v0 + b.v1));
 }
 
 TrimClass classifyStepFace(const Model::Impl& I, int face, double u, double v, double tol3d) {
