@@ -140,18 +140,27 @@ ModelOutcome runModel(unsigned seed) {
   out.curves = curves.size();
 
   std::vector<EdgeGeom> sectionEdges;
-  std::vector<Point3> sectionPoints, ends;
+  std::vector<Point3> ends;
+  struct SectionPoint {
+    Point3 p;
+    TopoDS_Face fa, fb;  ///< the faces of each part the Section's edge lies on
+  };
+  std::vector<SectionPoint> sectionPoints;
   for (TopExp_Explorer ex(sec.Shape(), TopAbs_EDGE); ex.More(); ex.Next()) {
     const TopoDS_Edge& e = TopoDS::Edge(ex.Current());
     EdgeGeom g;
     g.c = BRep_Tool::Curve(e, g.f, g.l);
     if (g.c.IsNull()) continue;
+    TopoDS_Shape fa, fb;
+    const bool onFaces = sec.HasAncestorFaceOn1(e, fa) && sec.HasAncestorFaceOn2(e, fb);
     sectionEdges.push_back(g);
     ends.push_back({g.c->Value(g.f).X(), g.c->Value(g.f).Y(), g.c->Value(g.f).Z()});
     ends.push_back({g.c->Value(g.l).X(), g.c->Value(g.l).Y(), g.c->Value(g.l).Z()});
     BRepAdaptor_Curve ac(e);
     GCPnts_QuasiUniformDeflection s(ac, 1e-4 * part.size);
-    for (int k = 1; k <= s.NbPoints(); ++k) sectionPoints.push_back({s.Value(k).X(), s.Value(k).Y(), s.Value(k).Z()});
+    if (onFaces)  // (an edge of both parts, where faces touch along an existing edge, has no face pair)
+      for (int k = 1; k <= s.NbPoints(); ++k)
+        sectionPoints.push_back({{s.Value(k).X(), s.Value(k).Y(), s.Value(k).Z()}, TopoDS::Face(fa), TopoDS::Face(fb)});
   }
   for (const auto& c : curves)
     if (!c.closed && !c.points.empty()) {
@@ -162,10 +171,9 @@ ModelOutcome runModel(unsigned seed) {
     return std::any_of(ends.begin(), ends.end(), [&](const Point3& e) { return dist3(p, e) < kEndRadius; });
   };
   // Distances to the faces (a point inside a solid is at distance 0 from the solid): to the
-  // boundary of both parts for the Section's points, to the record's own two faces for ours.
+  // record's own two faces for ours, to the Section edge's two faces for its points.
   std::vector<TopoDS_Face> movedFaces;
   for (TopExp_Explorer ex(moved, TopAbs_FACE); ex.More(); ex.Next()) movedFaces.push_back(TopoDS::Face(ex.Current()));
-  const auto distToShapes = [&](const Point3& p) { return std::max(distToFaces(p, model::occtShape(m)), distToFaces(p, moved)); };
   const auto distToPairFaces = [&](const Point3& p, std::pair<int, int> fp) {
     return std::max(distToFace(p, model::occtFace(m, fp.first)), distToFace(p, movedFaces.at(static_cast<std::size_t>(fp.second))));
   };
@@ -195,11 +203,14 @@ ModelOutcome runModel(unsigned seed) {
       w = std::max(w, d);
     }
   }
-  // The Section → ours, where its point lies on both shapes.
-  for (const auto& p : sectionPoints) {
+  // The Section → ours: each Section point's foot on the true intersection of its two faces'
+  // surfaces, where that foot lies on both trimmed faces, must be within 10 tol of ours.
+  for (const auto& sp : sectionPoints) {
+    if (distToPolylines(curves, sp.p) < 10 * kTol) continue;
+    const Point3 p = footOnIntersection(sp.p, sp.fa, sp.fb);
     const double d = distToPolylines(curves, p);
     if (d < 10 * kTol) continue;
-    if (distToShapes(p) > 10 * kTol) continue;  // the Section's approximation error, not a curve point
+    if (std::max(distToFace(p, sp.fa), distToFace(p, sp.fb)) > kTol) continue;  // not a point of both trimmed faces
     ++out.sectionPoints;
     if (nearEnd(p)) {
       out.worstEnd = std::max(out.worstEnd, d);

@@ -4,6 +4,13 @@
 #include <filesystem>
 #include <fstream>
 
+#include <BRepBuilderAPI_MakeFace.hxx>
+#include <BRep_Builder.hxx>
+#include <Geom_OffsetSurface.hxx>
+#include <Geom_Plane.hxx>
+#include <STEPControl_Writer.hxx>
+#include <TopoDS_Compound.hxx>
+
 #include "batch_support.hpp"
 #include "zonotrace/model/model.hpp"
 
@@ -114,6 +121,71 @@ TEST(BatchJob, ProgressJsonIsOneObjectPerLine) {
   const auto quiet = runCli("batch " + zt_test::boxStep() + " --engine occt -o " + out, "progress2");
   EXPECT_EQ(quiet.status, 0);
   EXPECT_TRUE(quiet.err.empty()) << quiet.err;
+}
+
+// Limits per face pair, at the limit and past it: the certified engine on the box against the
+// moved cylinder, with no limit, then with a time limit or a budget far too small.
+TEST(BatchJob, EveryFacePairEndsWithinItsLimitsWithTheReason) {
+  const auto run = [](const std::string& extra, const std::string& tag, nlohmann::json& sum) {
+    const auto out = scratch(tag + ".jsonl").string();
+    const auto r = runCli("batch " + zt_test::boxStep() + " " + zt_test::cylinderStep() +
+                              " --progress none --transform-b " + kMove + " -o " + out + " " + extra,
+                          tag);
+    auto recs = batch::readRecords(out, &sum);
+    return std::make_pair(r.status, recs);
+  };
+  nlohmann::json sum;
+  const auto [free, freeRecs] = run("--pair-time-limit 0", "lim_none", sum);
+  EXPECT_EQ(free, 0);
+  EXPECT_EQ(sum["incomplete"], 0);
+  EXPECT_TRUE(sum["unfinished_pairs"].empty());
+  EXPECT_GT(sum["peak_rss_mb"].get<double>(), 0);
+  std::size_t withCurves = 0;
+  for (const auto& r : freeRecs) withCurves += !r["curves"].empty();
+  ASSERT_GT(withCurves, 0u);
+  // A time limit of 1 us: every face pair with work to do stops at it, says so, the job goes on.
+  const auto [timed, timedRecs] = run("--pair-time-limit 0.000001", "lim_time", sum);
+  EXPECT_EQ(timed, 2);
+  EXPECT_EQ(timedRecs.size(), freeRecs.size());
+  EXPECT_GT(sum["incomplete"].get<int>(), 0);
+  EXPECT_EQ(sum["unfinished_pairs"].size(), sum["incomplete"].get<std::size_t>());
+  for (const auto& u : sum["unfinished_pairs"])
+    EXPECT_NE(u["reason"].get<std::string>().find("time limit"), std::string::npos) << u.dump();
+  for (const auto& r : timedRecs) EXPECT_LT(r["seconds"].get<double>(), 1.0);
+  // A budget of one work unit: the same, with the budget named.
+  const auto [budget, budgetRecs] = run("--budget 1", "lim_budget", sum);
+  EXPECT_EQ(budget, 2);
+  EXPECT_GT(sum["incomplete"].get<int>(), 0);
+  for (const auto& u : sum["unfinished_pairs"])
+    EXPECT_NE(u["reason"].get<std::string>().find("budget"), std::string::npos) << u.dump();
+}
+
+// A face that cannot be converted (an offset surface has no exact rational Bézier form) is
+// named, counted, listed in the summary, and makes the exit status 2 unless --allow-partial.
+TEST(BatchJob, FacesNotConvertedAreReportedAndSetTheExitStatus) {
+  const std::string path = scratch("offset_and_box.step").string();
+  {
+    TopoDS_Compound c;
+    BRep_Builder b;
+    b.MakeCompound(c);
+    b.Add(c, BRepPrimAPI_MakeBox(2.0, 1.5, 1.0).Shape());
+    Handle(Geom_OffsetSurface) off = new Geom_OffsetSurface(new Geom_Plane(gp_Pnt(0, 0, 0.5), gp_Dir(0, 0, 1)), 0.1);
+    b.Add(c, BRepBuilderAPI_MakeFace(off, 0.0, 1.0, 0.0, 1.0, 1e-7).Face());
+    STEPControl_Writer w;
+    w.Transfer(c, STEPControl_AsIs);
+    ASSERT_EQ(w.Write(path.c_str()), IFSelect_RetDone);
+  }
+  const auto out = scratch("offset.jsonl").string();
+  const auto strict = runCli("batch " + path + " --engine occt --progress none -o " + out, "offset1");
+  nlohmann::json sum;
+  batch::readRecords(out, &sum);
+  ASSERT_EQ(sum["face_errors_a"].size(), 1u) << sum.dump();
+  EXPECT_EQ(sum["face_errors_a"][0]["surface"], "offset");
+  EXPECT_EQ(strict.status, 2) << strict.err;
+  EXPECT_NE(strict.err.find("1 of 7 faces not converted"), std::string::npos) << strict.err;
+  const auto partial = runCli("batch " + path + " --engine occt --progress none --allow-partial -o " + out, "offset2");
+  EXPECT_EQ(partial.status, 0) << partial.err;
+  EXPECT_NE(partial.err.find("not converted"), std::string::npos) << partial.err;
 }
 
 TEST(BatchJob, BadFilesGetOneClearErrorLine) {

@@ -74,6 +74,27 @@ inline double distToFace(const Point3& p, const TopoDS_Face& f) {
   return distToShape(p, f);
 }
 
+/// The point of the intersection of the surfaces of fa and fb nearest p (p near both): alternating
+/// projections onto the two surfaces (GeomAPI_ProjectPointOnSurf), which converge to the
+/// intersection where the surfaces cross; stops when a round moves less than 1e-13 of p's size
+/// or after 500 rounds. A Section edge's point can be within 10 tol of both surfaces and yet
+/// 10 tol / sin(angle) from their intersection; its foot is what our curves must pass near.
+inline Point3 footOnIntersection(const Point3& p, const TopoDS_Face& fa, const TopoDS_Face& fb) {
+  const Handle(Geom_Surface) sa = BRep_Tool::Surface(fa), sb = BRep_Tool::Surface(fb);
+  gp_Pnt x(p[0], p[1], p[2]);
+  const double scale = std::max({1.0, std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
+  for (int it = 0; it < 500; ++it) {
+    const gp_Pnt x0 = x;
+    GeomAPI_ProjectPointOnSurf pa(x, sa);
+    if (pa.NbPoints() == 0) break;
+    GeomAPI_ProjectPointOnSurf pb(pa.NearestPoint(), sb);
+    if (pb.NbPoints() == 0) break;
+    x = pb.NearestPoint();
+    if (x.Distance(x0) < 1e-13 * scale) break;
+  }
+  return {x.X(), x.Y(), x.Z()};
+}
+
 /// The smallest distToFace over the faces of s.
 inline double distToFaces(const Point3& p, const TopoDS_Shape& s) {
   double best = 1e300;

@@ -166,8 +166,9 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
     std::vector<IsolatedPoint> isolated;
     std::size_t incomplete = 0;
     std::string firstReason;
-    // The face pair's time limit and work budget are shared by its patch pairs: each gets what
-    // the ones before it left, and once either is spent the rest are not started (and counted).
+    // The face pair's time limit and work budget are shared by its patch pairs: each gets an even
+    // share of what the ones before it left (so one hard patch pair cannot starve the rest), and
+    // once either is spent the rest are not started (and counted).
     std::uint64_t workUsed = 0;
     for (std::size_t pairIndex = 0; pairIndex < c.patchPairs.size(); ++pairIndex) {
       const auto [pa, pb] = c.patchPairs[pairIndex];
@@ -181,8 +182,9 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
         incomplete += left;
         break;
       }
-      if (options.timeLimit > 0) po.timeLimit = options.timeLimit - elapsed;
-      po.workBudget = options.workBudget - workUsed;
+      const std::size_t left = c.patchPairs.size() - pairIndex;
+      if (options.timeLimit > 0) po.timeLimit = (options.timeLimit - elapsed) / static_cast<double>(left);
+      po.workBudget = std::max<std::uint64_t>(1, (options.workBudget - workUsed) / left);
       const IntersectionResult r = solver(A.patches()[pa].patch, B.patches()[pb].patch, po);
       workUsed += r.stats.boxPairsTested;
       if (r.status != ResultStatus::Complete) {

@@ -60,7 +60,7 @@ struct FacePairRecord {
 
 /// Runs the engine on every candidate patch pair, maps to face parameters, stitches, clips to trims.
 /// `options.timeLimit` (seconds, 0: none) and `options.workBudget` hold for the face pair as a
-/// whole: each patch pair gets what is left, and a face pair that reaches either ends
+/// whole: each patch pair gets an even share of what is left, and a face pair that reaches either ends
 /// `incomplete` with the reason and the number of patch pairs not finished or not started.
 FacePairRecord intersectFacePair(const model::Model& a, const model::Model& b, const FacePairCandidates& c,
                                  const PatchSolver& solver, const IntersectOptions& options);
