@@ -11,6 +11,7 @@
 
 #include <BRepAdaptor_Surface.hxx>
 #include <BRepClass_FaceClassifier.hxx>
+#include <BRepTools.hxx>
 #include <Geom2dAPI_ProjectPointOnCurve.hxx>
 #include <Geom2d_Curve.hxx>
 #include <TopoDS_Edge.hxx>
@@ -166,10 +167,21 @@ TEST_P(TrimClassification, AgreesWithBRepClassEverywhere) {
       gp_Vec du, dv;
       s->D1(u, v, P, du, dv);
       const double tol2d = std::min(tol3d / std::max(std::min(du.Magnitude(), dv.Magnitude()), 1e-300), 1e-3);
-      BRepClass_FaceClassifier exact(face, gp_Pnt2d(u, v), tol2d);
-      const TrimClass want = exact.State() == TopAbs_IN   ? TrimClass::Inside
-                             : exact.State() == TopAbs_ON ? TrimClass::OnBoundary
-                                                          : TrimClass::Outside;
+      // The contract is about the surface point: on a periodic face, (u, v) and (u + period, v)
+      // are one point, on the face if BRepClass puts either representative inside the pcurves.
+      double pu0, pu1, pv0, pv1;
+      BRepTools::UVBounds(face, pu0, pu1, pv0, pv1);
+      const double pu = s->IsUPeriodic() ? s->UPeriod() : 0, pv = s->IsVPeriodic() ? s->VPeriod() : 0;
+      TrimClass want = TrimClass::Outside;
+      for (int i = -1; i <= 1 && want != TrimClass::Inside; ++i)
+        for (int j = -1; j <= 1 && want != TrimClass::Inside; ++j) {
+          if ((i != 0 && pu == 0) || (j != 0 && pv == 0)) continue;
+          const double a = u + i * pu, b = v + j * pv;
+          if ((i != 0 || j != 0) && (a < pu0 - tol2d || a > pu1 + tol2d || b < pv0 - tol2d || b > pv1 + tol2d)) continue;
+          BRepClass_FaceClassifier exact(face, gp_Pnt2d(a, b), tol2d);
+          if (exact.State() == TopAbs_IN) want = TrimClass::Inside;
+          else if (exact.State() == TopAbs_ON) want = TrimClass::OnBoundary;
+        }
       const TrimClass got = m.classify(f.index, u, v, tol3d);
       ++points;
       // OnBoundary means "within tol2d of a pcurve" (model.hpp); BRepClass's own ON band is

@@ -20,6 +20,7 @@ struct Model::Impl {
   std::set<std::pair<int, int>> edgeAdjacent, vertexAdjacent;  ///< (min, max) face pairs
   std::vector<double> faceTolerance;          ///< STEP: largest edge tolerance of the face (trim classification)
   std::vector<TrimPolygon> trims;              ///< STEP: fast trim classification (exact classifier where it is undecided)
+  std::vector<ParamBox> pcurveBounds;          ///< STEP: the (u,v) box of the face's pcurves (BRepTools::UVBounds), uncapped
   std::vector<BezierPatch> original;           ///< patches before transform (for projections)
   AffineMap transform{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
   bool transformed = false;

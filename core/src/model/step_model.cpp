@@ -147,6 +147,7 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
   auto& patches = ModelBuilder::patches(m);
   I.surfaces.resize(I.faces.size());
   I.faceTolerance.assign(I.faces.size(), 0.0);
+  I.pcurveBounds.assign(I.faces.size(), ParamBox{});
   for (std::size_t fi = 0; fi < I.faces.size(); ++fi)
     for (TopExp_Explorer ex(I.faces[fi], TopAbs_EDGE); ex.More(); ex.Next())
       I.faceTolerance[fi] = std::max(I.faceTolerance[fi], BRep_Tool::Tolerance(TopoDS::Edge(ex.Current())));
@@ -163,6 +164,7 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
       info.surfaceType = surfaceTypeName(surf);
       double u0, u1, v0, v1;
       BRepTools::UVBounds(I.faces[fi], u0, u1, v0, v1);
+      I.pcurveBounds[fi] = {u0, u1, v0, v1};
       {  // a periodic direction spans at most one period; a B-spline face stays inside its surface
         double a0, a1, b0, b1;
         surf->Bounds(a0, a1, b0, b1);
@@ -385,18 +387,38 @@ TrimClass classifyStepFace(const Model::Impl& I, int face, double u, double v, d
   I.surfaces[f]->D1(u, v, P, du, dv);
   const double speed = std::max(std::min(du.Magnitude(), dv.Magnitude()), 1e-300);
   const double tol2d = std::min(tol3d / speed, 1e-3);
-  switch (I.trims[f].classify(u, v, tol2d)) {
-    case TrimPolygon::Answer::Inside: return TrimClass::Inside;
-    case TrimPolygon::Answer::Outside: return TrimClass::Outside;
-    case TrimPolygon::Answer::OnBoundary: return TrimClass::OnBoundary;
-    case TrimPolygon::Answer::Undecided: break;
-  }
-  BRepClass_FaceClassifier cls(I.faces[f], gp_Pnt2d(u, v), tol2d);
-  switch (cls.State()) {
-    case TopAbs_IN: return TrimClass::Inside;
-    case TopAbs_ON: return TrimClass::OnBoundary;
-    default: return TrimClass::Outside;
-  }
+  const auto classifyAt = [&](double a, double b) {
+    switch (I.trims[f].classify(a, b, tol2d)) {
+      case TrimPolygon::Answer::Inside: return TrimClass::Inside;
+      case TrimPolygon::Answer::Outside: return TrimClass::Outside;
+      case TrimPolygon::Answer::OnBoundary: return TrimClass::OnBoundary;
+      case TrimPolygon::Answer::Undecided: break;
+    }
+    BRepClass_FaceClassifier cls(I.faces[f], gp_Pnt2d(a, b), tol2d);
+    switch (cls.State()) {
+      case TopAbs_IN: return TrimClass::Inside;
+      case TopAbs_ON: return TrimClass::OnBoundary;
+      default: return TrimClass::Outside;
+    }
+  };
+  // A periodic face's pcurves may span more than one period (a spherical pocket's face over u in
+  // [-0.53, 6.43]): the same surface point then has two representatives inside the pcurves' box,
+  // and it is on the face if either is. Inside wins over OnBoundary over Outside.
+  const Handle(Geom_Surface)& s = I.surfaces[f];
+  const ParamBox& pb = I.pcurveBounds[f];
+  const double pu = s->IsUPeriodic() ? s->UPeriod() : 0, pv = s->IsVPeriodic() ? s->VPeriod() : 0;
+  TrimClass best = TrimClass::Outside;
+  for (int i = -1; i <= 1; ++i)
+    for (int j = -1; j <= 1; ++j) {
+      if ((i != 0 && pu == 0) || (j != 0 && pv == 0)) continue;
+      const double a = u + i * pu, b = v + j * pv;
+      const bool isGiven = i == 0 && j == 0;
+      if (!isGiven && (a < pb.u0 - tol2d || a > pb.u1 + tol2d || b < pb.v0 - tol2d || b > pb.v1 + tol2d)) continue;
+      const TrimClass c = classifyAt(a, b);
+      if (c == TrimClass::Inside) return c;
+      if (c == TrimClass::OnBoundary) best = c;
+    }
+  return best;
 }
 
 Vec3 evaluateStepFace(const Model::Impl& I, int face, double u, double v) {

@@ -6,13 +6,18 @@
 // - STEP: faces are numbered from 0 in TopExp_Explorer(shape, TopAbs_FACE) order. B-spline and
 //   Bézier surfaces are split at their knots (restricted to the face's UV bounds); planes,
 //   cylinders, cones, spheres, tori (and other surfaces GeomConvert converts exactly) become
-//   rational Bézier patches over the face's UV bounds. A face that cannot be converted exactly
-//   keeps an `error` and no patches: it is reported, never dropped silently.
+//   rational Bézier patches over the face's UV bounds (at most half a period per piece in a
+//   periodic direction). Every patch is checked to be its face (its face box inside the face's
+//   bounds, its corners and centre at their face parameters). A face that cannot be converted
+//   exactly, or fails the check, keeps an `error` and no patches: it is reported, never dropped
+//   silently.
 // - Subdivision (.obj/.off): a Catmull–Clark control mesh; faces are OpenSubdiv's ptex faces
 //   (one per quad, one per corner of a non-quad), each with the unit square as (u,v).
 // - faceParams(patch, s, t) maps a patch parameter point to the face's (u,v); classify()
 //   decides whether a face point lies inside the face's trimming loops: OnBoundary when it is
 //   within tol2d = min(tol3d / min(|S_u|, |S_v|), 1e-3) of a trim's pcurve, else Inside/Outside.
+//   The answer is about the surface point: on a periodic face whose pcurves span more than a
+//   period, (u, v) and (u ± period, v) are one point, inside if either representative is.
 //   STEP faces answer from polygons of their pcurves (deflection 1e-9 of the face's parameter
 //   extent, per-chord margins, src/model/trim_polygon.hpp) and ask OpenCASCADE's exact
 //   BRepClass_FaceClassifier only in the thin shell where the polygon cannot decide; the test
