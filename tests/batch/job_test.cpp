@@ -8,6 +8,9 @@
 #include <BRep_Builder.hxx>
 #include <Geom_OffsetSurface.hxx>
 #include <Geom_Plane.hxx>
+#include <Message.hxx>
+#include <Message_Messenger.hxx>
+#include <Message_PrinterOStream.hxx>
 #include <STEPControl_Writer.hxx>
 #include <TopoDS_Compound.hxx>
 
@@ -100,6 +103,26 @@ TEST(BatchJob, ResumeAfterAStopContinuesWithoutRedoing) {
   const auto other = scratch("r_other.jsonl").string();
   ASSERT_EQ(runCli("batch " + zt_test::boxStep() + " --engine occt --progress none -o " + other, "r_other").status, 0);
   EXPECT_EQ(runCli(job(other, "--resume"), "r_refuse").status, 1);
+  // The same models with other options: refused, naming the option (the header record holds them).
+  for (const std::string& change : {std::string("--tolerance 1e-5"), std::string("--shard 0/2"), std::string("--budget 1000"),
+                                    std::string("--pair-time-limit 3")}) {
+    const auto r = runCli(job(cut, "--resume " + change), "r_opts");
+    EXPECT_EQ(r.status, 1) << change;
+    EXPECT_NE(r.err.find("cannot resume"), std::string::npos) << r.err;
+  }
+  {  // a different B file at the same path (its bytes changed): refused
+    const auto copy = scratch("r_cyl_copy.step").string();
+    std::filesystem::copy_file(zt_test::cylinderStep(), copy, std::filesystem::copy_options::overwrite_existing);
+    const auto o2 = scratch("r_digest.jsonl").string();
+    const std::string base = "batch " + zt_test::boxStep() + " " + copy + " --engine occt --progress none --transform-b " + kMove + " -o " + o2;
+    ASSERT_EQ(runCli(base, "r_digest1").status, 0);
+    std::ofstream(copy, std::ios::app) << "\n";  // same model, other bytes
+    const auto r = runCli(base + " --resume", "r_digest2");
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.err.find("model_b_digest"), std::string::npos) << r.err;
+  }
+  // The unchanged job still resumes.
+  EXPECT_EQ(runCli(job(cut, "--resume"), "r_resume3").status, 0);
 }
 
 TEST(BatchJob, ProgressJsonIsOneObjectPerLine) {
@@ -171,6 +194,7 @@ TEST(BatchJob, FacesNotConvertedAreReportedAndSetTheExitStatus) {
     b.Add(c, BRepPrimAPI_MakeBox(2.0, 1.5, 1.0).Shape());
     Handle(Geom_OffsetSurface) off = new Geom_OffsetSurface(new Geom_Plane(gp_Pnt(0, 0, 0.5), gp_Dir(0, 0, 1)), 0.1);
     b.Add(c, BRepBuilderAPI_MakeFace(off, 0.0, 1.0, 0.0, 1.0, 1e-7).Face());
+    Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));  // the writer's statistics
     STEPControl_Writer w;
     w.Transfer(c, STEPControl_AsIs);
     ASSERT_EQ(w.Write(path.c_str()), IFSelect_RetDone);

@@ -44,7 +44,7 @@ Shard parseShard(const std::string& s) {
   return sh;
 }
 
-std::vector<nlohmann::json> readRecords(const std::string& path, nlohmann::json* summary) {
+std::vector<nlohmann::json> readRecords(const std::string& path, nlohmann::json* summary, nlohmann::json* header) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open for reading");
   std::vector<nlohmann::json> out;
@@ -62,6 +62,10 @@ std::vector<nlohmann::json> readRecords(const std::string& path, nlohmann::json*
     }
     if (j.contains("summary")) {
       if (summary != nullptr) *summary = j["summary"];
+      continue;
+    }
+    if (j.contains("job")) {
+      if (header != nullptr) *header = j["job"];
       continue;
     }
     if (!j.contains("face_a") || !j.contains("face_b"))
@@ -99,6 +103,20 @@ nlohmann::json faceErrors(const model::Model& m) {
   for (const auto& f : m.faces())
     if (!f.error.empty()) a.push_back({{"face", f.index}, {"surface", f.surfaceType}, {"error", f.error}});
   return a;
+}
+
+/// FNV-1a over the file's bytes, as 16 hex digits (which file a job was made from, for --resume).
+std::string fileDigest(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::uint64_t h = 1469598103934665603ull;
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < in.gcount(); ++i) h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ull;
+  }
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
 }
 
 std::uint64_t hashPair(int a, int b) { return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b); }
@@ -168,6 +186,19 @@ int runJob(const JobOptions& o, std::ostream& err) {
   for (std::size_t k = 0; k < bp.facePairs.size(); ++k)
     if (static_cast<int>(k % static_cast<std::size_t>(o.shard.count)) == o.shard.index) mine.push_back(k);
 
+  // The header: what the output is made from; --resume continues only the same job.
+  nlohmann::json header;
+  header["model_a"] = o.modelA;
+  header["model_a_digest"] = fileDigest(o.modelA);
+  header["model_b"] = twoModels ? nlohmann::json(o.modelB.empty() ? o.modelA : o.modelB) : nlohmann::json(nullptr);
+  header["model_b_digest"] = twoModels ? nlohmann::json(fileDigest(o.modelB.empty() ? o.modelA : o.modelB)) : nlohmann::json(nullptr);
+  header["transform_b"] = o.transformB ? nlohmann::json(*o.transformB) : nlohmann::json(nullptr);
+  header["tolerance"] = o.tolerance;
+  header["engine"] = toString(o.engine);
+  header["work_budget"] = o.workBudget;
+  header["pair_time_limit"] = o.pairTimeLimit;
+  header["shard"] = std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count);
+
   // Output stream, resume.
   std::map<std::uint64_t, nlohmann::json> previous;
   std::ofstream file;
@@ -175,11 +206,18 @@ int runJob(const JobOptions& o, std::ostream& err) {
   if (!jsonlPath.empty()) {
     if (o.resume && std::filesystem::exists(jsonlPath)) {
       std::vector<nlohmann::json> recs;
+      nlohmann::json old;
       try {
-        recs = readRecords(jsonlPath);
+        recs = readRecords(jsonlPath, nullptr, &old);
       } catch (const std::exception& e) {
         return fail(std::string("cannot resume: ") + e.what());
       }
+      if (!old.is_object())
+        return fail("cannot resume: " + jsonlPath + " has no job header (not written by this version of zonotrace batch)");
+      for (const auto& [key, value] : header.items())
+        if (old.value(key, nlohmann::json()) != value)
+          return fail("cannot resume: " + jsonlPath + " was made with " + key + " = " + old.value(key, nlohmann::json()).dump() +
+                      ", this job has " + value.dump());
       std::set<std::uint64_t> allowed;
       for (std::size_t k : mine) allowed.insert(hashPair(bp.facePairs[k].faceA, bp.facePairs[k].faceB));
       for (auto& r : recs) {
@@ -194,6 +232,8 @@ int runJob(const JobOptions& o, std::ostream& err) {
     if (!file) return fail(jsonlPath + ": cannot open for writing");
     out = &file;
   }
+  *out << nlohmann::json{{"job", header}}.dump() << '\n';
+  out->flush();
 
   std::vector<std::size_t> todo;
   Counts counts;
@@ -344,13 +384,22 @@ int mergeShards(const std::vector<std::string>& inputs, const std::string& outpu
   if (inputs.empty()) return fail("no shard files given");
   std::map<std::pair<int, int>, nlohmann::json> recs;
   std::vector<nlohmann::json> summaries;
+  nlohmann::json mergedHeader;
   for (const auto& in : inputs) {
-    nlohmann::json sum;
+    nlohmann::json sum, header;
     std::vector<nlohmann::json> r;
     try {
-      r = readRecords(in, &sum);
+      r = readRecords(in, &sum, &header);
     } catch (const std::exception& e) {
       return fail(e.what());
+    }
+    if (header.is_object()) {  // the shards of one job differ in their shard only
+      header["shard"] = "merged";
+      if (mergedHeader.is_null()) mergedHeader = header;
+      else
+        for (const auto& [key, value] : header.items())
+          if (mergedHeader.value(key, nlohmann::json()) != value)
+            return fail("the shards come from different jobs (their '" + key + "' differ)");
     }
     if (sum.is_null()) err << "zonotrace merge: warning: " << in << " has no summary (the shard did not finish)\n";
     else summaries.push_back(sum);
@@ -373,6 +422,7 @@ int mergeShards(const std::vector<std::string>& inputs, const std::string& outpu
     if (!file) return fail(output + ": cannot open for writing");
     out = &file;
   }
+  if (mergedHeader.is_object()) *out << nlohmann::json{{"job", mergedHeader}}.dump() << '\n';
   Counts counts;
   for (const auto& [key, j] : recs) {
     counts.add(j);

@@ -112,7 +112,11 @@ void writeScene(const model::Model& a, const model::Model* b, const std::vector<
 /// Joins shard outputs into one file (records sorted by face pair, one summary). Exit status as runJob.
 int mergeShards(const std::vector<std::string>& inputs, const std::string& output, std::ostream& err);
 
-/// Reads the complete records of a JSON Lines output (a cut-off last line is ignored).
-std::vector<nlohmann::json> readRecords(const std::string& path, nlohmann::json* summary = nullptr);
+/// Reads the complete records of a JSON Lines output (a cut-off last line is ignored). The first
+/// line of a job's output is its header {"job": {...}}: the models (paths and a digest of their
+/// bytes), transform, tolerance, engine, budget, time limit and shard it was made with; `--resume`
+/// refuses (exit 1, naming the option) an output whose header differs from the job's.
+std::vector<nlohmann::json> readRecords(const std::string& path, nlohmann::json* summary = nullptr,
+                                        nlohmann::json* header = nullptr);
 
 }  // namespace zonotrace::batch
