@@ -166,7 +166,7 @@ TEST_P(TrimClassification, AgreesWithBRepClassEverywhere) {
       gp_Pnt P;
       gp_Vec du, dv;
       s->D1(u, v, P, du, dv);
-      const double tol2d = std::min(tol3d / std::max(std::min(du.Magnitude(), dv.Magnitude()), 1e-300), 1e-3);
+      const double tol2d = std::min(tol3d / std::max(std::hypot(du.Magnitude(), dv.Magnitude()), 1e-300), 1e-3);
       // The contract is about the surface point: on a periodic face, (u, v) and (u + period, v)
       // are one point, on the face if BRepClass puts either representative inside the pcurves.
       double pu0, pu1, pv0, pv1;

@@ -385,7 +385,10 @@ TrimClass classifyStepFace(const Model::Impl& I, int face, double u, double v, d
   gp_Pnt P;
   gp_Vec du, dv;
   I.surfaces[f]->D1(u, v, P, du, dv);
-  const double speed = std::max(std::min(du.Magnitude(), dv.Magnitude()), 1e-300);
+  // The band is tol3d in 3D in every direction: a (u,v) step of tol2d moves the point by at most
+  // max(|S_u|, |S_v|)·tol2d·√2 to first order, so the faster direction sets it (the slower one
+  // would let an OnBoundary point of an anisotropic face, a torus, lie 19 tol off the face).
+  const double speed = std::max(std::hypot(du.Magnitude(), dv.Magnitude()), 1e-300);
   const double tol2d = std::min(tol3d / speed, 1e-3);
   const auto classifyAt = [&](double a, double b) {
     switch (I.trims[f].classify(a, b, tol2d)) {

@@ -15,7 +15,8 @@
 //   (one per quad, one per corner of a non-quad), each with the unit square as (u,v).
 // - faceParams(patch, s, t) maps a patch parameter point to the face's (u,v); classify()
 //   decides whether a face point lies inside the face's trimming loops: OnBoundary when it is
-//   within tol2d = min(tol3d / min(|S_u|, |S_v|), 1e-3) of a trim's pcurve, else Inside/Outside.
+//   within tol2d = min(tol3d / sqrt(|S_u|² + |S_v|²), 1e-3) of a trim's pcurve (a band of at
+//   most tol3d in 3D, to first order), else Inside/Outside.
 //   The answer is about the surface point: on a periodic face whose pcurves span more than a
 //   period, (u, v) and (u ± period, v) are one point, inside if either representative is.
 //   STEP faces answer from polygons of their pcurves (deflection 1e-9 of the face's parameter
