@@ -10,7 +10,8 @@
 //    within 10 tol of our curves unless the job left a pair
 //    incomplete (then counted and printed). Points near curve ends are bounded loosely: the
 //    two answers cut a curve at a trim differently (pcurves against 3D edges), by
-//    (trim band) / sin(angle) where the curve leaves the face at a grazing angle.
+//    (trim band) / sin(angle) where the curve leaves the face at a grazing angle, and an end may
+//    be as far off the trimmed face as the file says its trims are from its edges (edge tolerance).
 // ZT_BREP_MODELS (default 4), ZT_BREP_SEED (first seed, default 1), ZT_BREP_VERBOSE=1.
 #include <gtest/gtest.h>
 
@@ -189,9 +190,13 @@ ModelOutcome runModel(unsigned seed) {
       const bool end = nearEnd(c.points[k]);
       if (d >= 10 * kTol) {
         // On both faces: within tol of both surfaces, and inside both trims (at an end, on the
-        // trim within its band, so within a few tol of the trimmed face).
+        // trim within its band, so within a few tol of the trimmed face, or as far as the file
+        // says its trims may be from its edges: the faces' edge tolerances).
         const double ds = distToPairFaces(c.points[k], pairOf[ci]);
-        if (ds <= (end ? 10 : 1) * kTol) {
+        const double trimSlack =
+            std::max(10 * kTol, std::max(maxEdgeTolerance(model::occtFace(m, pairOf[ci].first)),
+                                         maxEdgeTolerance(movedFaces.at(static_cast<std::size_t>(pairOf[ci].second)))));
+        if (ds <= (end ? trimSlack : kTol)) {
           ++out.extraOnShapes;
           d = 0;
         } else if (verbose) {

@@ -95,6 +95,14 @@ inline Point3 footOnIntersection(const Point3& p, const TopoDS_Face& fa, const T
   return {x.X(), x.Y(), x.Z()};
 }
 
+/// The largest BRep_Tool::Tolerance of the face's edges: how far the file says its trims (the
+/// pcurves against the 3D edges) may be off. A fillet OCCT approximates can have edges 0.2 mm off.
+inline double maxEdgeTolerance(const TopoDS_Face& f) {
+  double t = 0;
+  for (TopExp_Explorer ex(f, TopAbs_EDGE); ex.More(); ex.Next()) t = std::max(t, BRep_Tool::Tolerance(TopoDS::Edge(ex.Current())));
+  return t;
+}
+
 /// The smallest distToFace over the faces of s.
 inline double distToFaces(const Point3& p, const TopoDS_Shape& s) {
   double best = 1e300;

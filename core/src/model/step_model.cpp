@@ -193,6 +193,33 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
       bool affine = true;
       if (info.surfaceType == "bspline") {
         Handle(Geom_BSplineSurface) bs = Handle(Geom_BSplineSurface)::DownCast(surf->Copy());
+        // A face bound a hair away from a knot (pcurves ending 1.4e-8 past it) would leave a
+        // sliver span after Segment(): a patch 3e-9 wide, on which marching crawls. Where that
+        // sliver is no wider in 3D than the face's own edge tolerance (the accuracy the file
+        // states for its trims), the bound is the knot.
+        const auto snapToKnot = [&](double& bound, bool alongU) {
+          const int n = alongU ? bs->NbUKnots() : bs->NbVKnots();
+          for (int i = 1; i <= n; ++i) {
+            const double k = alongU ? bs->UKnot(i) : bs->VKnot(i);
+            if (k == bound) return;
+            double speed = 0;
+            for (const double f : {0.0, 0.5, 1.0}) {
+              gp_Pnt P;
+              gp_Vec du, dv;
+              bs->D1(alongU ? k : v0 + f * (v1 - v0), alongU ? u0 + f * (u1 - u0) : k, P, du, dv);
+              speed = std::max(speed, (alongU ? du : dv).Magnitude());
+            }
+            if (std::abs(bound - k) * speed <= I.faceTolerance[fi]) {
+              bound = k;
+              return;
+            }
+          }
+        };
+        snapToKnot(u0, true);
+        snapToKnot(u1, true);
+        snapToKnot(v0, false);
+        snapToKnot(v1, false);
+        info.bounds = {u0, u1, v0, v1};
         double a0, a1, b0, b1;
         bs->Bounds(a0, a1, b0, b1);
         const double eps = 1e-12 * std::max({1.0, std::abs(a0), std::abs(a1), std::abs(b0), std::abs(b1)});
@@ -267,8 +294,12 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
           unshift(uk, u0, surf->IsUPeriodic(), surf->IsUPeriodic() ? surf->UPeriod() : 0);
           unshift(vk, v0, surf->IsVPeriodic(), surf->IsVPeriodic() ? surf->VPeriod() : 0);
         }
+        // A span of zero width (Segment() can leave one at a cut next to a knot: v in
+        // [49.5341, 49.5341]) is a curve, not a piece of the face: its neighbours cover it.
+        const double minU = 1e-12 * (k1 - k0), minV = 1e-12 * (l1 - l0);
         for (int i = 1; i <= nu; ++i)
           for (int j = 1; j <= nv; ++j) {
+            if (!(uk(i + 1) - uk(i) > minU) || !(vk(j + 1) - vk(j) > minV)) continue;
             FacePatch fp;
             fp.patch = toPatch(conv.Patch(i, j), info.index, k);
             fp.face = info.index;

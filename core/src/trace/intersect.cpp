@@ -120,7 +120,11 @@ class Tracer {
  public:
   Tracer(const BezierPatch& a, const BezierPatch& b, const IntersectOptions& o)
       : A(a), B(b), opt(o), ctx{a, b, o.tolerance, o.cancel, &singulars}, margin(chordMargin(a, b, o.tolerance)),
-        roots(a, b) {}
+        roots(a, b) {
+    if (o.timeLimit > 0)
+      ctx.deadline = started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                   std::chrono::duration<double>(o.timeLimit));
+  }
 
   IntersectionResult run() {
     const auto t0 = std::chrono::steady_clock::now();

@@ -10,6 +10,7 @@ const char* describe(EndKind k) {
   switch (k) {
     case EndKind::Stalled: return "marching stalled (step below the resolution limit)";
     case EndKind::Cancelled: return "cancelled";
+    case EndKind::OutOfTime: return "time limit";
     default: return "";
   }
 }
@@ -31,7 +32,7 @@ TracedCurve traceBranch(const MarchContext& ctx, const Param4& seed, const Vec3&
   out.ends = {bwd.label, fwd.label};
   keepApproachOnCollapsedEdges(ctx, out.q);
   for (const MarchResult* m : {&bwd, &fwd})
-    if (m->end == EndKind::Stalled || m->end == EndKind::Cancelled) {
+    if (m->end == EndKind::Stalled || m->end == EndKind::Cancelled || m->end == EndKind::OutOfTime) {
       out.complete = false;
       out.problem = describe(m->end);
     }

@@ -152,6 +152,10 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
       res.end = EndKind::Cancelled;
       return res;
     }
+    if (std::chrono::steady_clock::now() > c.deadline) {
+      res.end = EndKind::OutOfTime;
+      return res;
+    }
     // Arriving at a collapsed edge: within tol/4 of its point and heading there (or, after a
     // step, not moving away from it), the curve has reached it. Otherwise steps shrink without
     // end (the parameter speed along the edge grows as 1 / the distance to it), or the march

@@ -15,6 +15,7 @@
 // (tangency Newton), the branch ends exactly there, label "branch".
 // Tangential mode: the surfaces are tangent along the curve; direction = null direction of the
 // height-difference Hessian (singular.hpp), corrector = tangency system plus the plane.
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,7 @@ inline constexpr double kMaxParamStep = 1.0 / 40;  ///< largest parameter change
 inline constexpr double kEdgeSnap = 1e-10;       ///< parameters this close to an edge are on it
 
 enum class MarchMode { Transversal, Tangential };
-enum class EndKind { Boundary, Branch, Closed, Stalled, Cancelled };
+enum class EndKind { Boundary, Branch, Closed, Stalled, Cancelled, OutOfTime };
 
 struct MarchContext {
   const BezierPatch& A;
@@ -37,6 +38,9 @@ struct MarchContext {
   const CancellationToken* cancel = nullptr;
   SingularRegistry* singulars = nullptr;
   std::size_t maxVertices = 2'000'000;
+  /// The request's deadline, checked every step (a march on a degenerate pair can take many
+  /// tiny steps: 34 s on a zero-width patch with a 2 s limit before this was checked).
+  std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 };
 
 struct MarchResult {
