@@ -3,15 +3,16 @@
 // rigid motions, at the absolute tolerance 1e-6:
 //  - every face converts, every face pair finishes within its limits (complete, or incomplete
 //    with its reason; never an error), the job's exit status says which;
-//  - ours against BRepAlgoAPI_Section: every vertex of ours within 10 tol of the Section's edges
-//    or, where the Section has no edge, within tol of both of its record's trimmed faces by
-//    OCCT's BRepExtrema_DistShapeShape (an extra curve of ours that OCCT's own distance
-//    confirms); every point of the Section's edges that lies within 10 tol of both parts' faces
-//    within 10 tol of our curves unless the job left a pair
-//    incomplete (then counted and printed). Points near curve ends are bounded loosely: the
-//    two answers cut a curve at a trim differently (pcurves against 3D edges), by
-//    (trim band) / sin(angle) where the curve leaves the face at a grazing angle, and an end may
-//    be as far off the trimmed face as the file says its trims are from its edges (edge tolerance).
+//  - ours against BRepAlgoAPI_Section, with OCCT as the judge: every vertex of ours within
+//    10 tol of the Section's edges or, where the Section has no edge, within tol of both of its
+//    record's trimmed faces (projection onto each surface, OCCT's face classifier in every
+//    periodic representative: section_support.hpp); every point of the Section's edges, moved
+//    onto the true intersection of its two faces, within 10 tol of ours wherever that point lies
+//    on both trimmed faces (unless the job left a pair incomplete: then counted and printed).
+//    Points near curve ends are bounded loosely: the two answers cut a curve at a trim
+//    differently (pcurves against 3D edges), by (trim band) / sin(angle) where it leaves a face
+//    at a grazing angle, and an end may be as far off the trimmed face as the file says its
+//    trims are from its edges (the faces' edge tolerances; OCCT's fillets reach 0.2 mm).
 // ZT_BREP_MODELS (default 4), ZT_BREP_SEED (first seed, default 1), ZT_BREP_VERBOSE=1.
 #include <gtest/gtest.h>
 

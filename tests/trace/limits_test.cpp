@@ -5,9 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "support/adversarial.hpp"
+#include "zonotrace/patch/case_file.hpp"
 #include "zonotrace/trace/intersect.hpp"
 
 namespace zt = zonotrace;
@@ -40,6 +45,28 @@ TEST(RequestLimits, TimeLimitAndBudgetEndIncompleteWithTheirReason) {
   }
   EXPECT_GT(timedOut, 0) << "no generated pair reached a 20 ms limit: the test no longer exercises it";
   EXPECT_GT(budgeted, 0);
+}
+
+// A sliver patch (a B-spline face's span 3.3e-9 wide in v, from a generated part) against a
+// plane: marching along it takes tiny steps, and it ran 34 s past a 2 s limit while only the
+// search checked the clock. The deadline is checked every marching step: the limit holds, and
+// without the limit the same pair is still bounded by the output limits (not asserted here: slow).
+TEST(RequestLimits, TimeLimitHoldsWhileMarchingOnASliverPatch) {
+  const auto path = std::filesystem::path(ZT_CASES_DIR).parent_path() / "data" / "regression" / "sliver-patch-vs-plane.json";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  const zt::IntersectionCase c = zt::caseFromJson(nlohmann::json::parse(in));
+  for (const double limit : {0.2, 1.0}) {
+    zt::IntersectOptions o;
+    o.tolerance = c.tolerance;
+    o.timeLimit = limit;
+    const auto t0 = std::chrono::steady_clock::now();
+    const zt::IntersectionResult r = zt::intersect(c.a, c.b, o);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_LT(s, limit + 1.0) << "limit " << limit;
+    EXPECT_EQ(r.status, zt::ResultStatus::Incomplete);
+    EXPECT_NE(r.statusReason.find("time limit"), std::string::npos) << r.statusReason;
+  }
 }
 
 // The output limits at the limit and one past it, on generated pairs with a complete answer: with
