@@ -74,23 +74,39 @@ inline double distToFace(const Point3& p, const TopoDS_Face& f) {
   return distToShape(p, f);
 }
 
-/// The point of the intersection of the surfaces of fa and fb nearest p (p near both): alternating
-/// projections onto the two surfaces (GeomAPI_ProjectPointOnSurf), which converge to the
-/// intersection where the surfaces cross; stops when a round moves less than 1e-13 of p's size
-/// or after 500 rounds. A Section edge's point can be within 10 tol of both surfaces and yet
-/// 10 tol / sin(angle) from their intersection; its foot is what our curves must pass near.
+/// The point of the intersection of the surfaces of fa and fb nearest p (p near both): Newton on
+/// the two signed distances, x <- x - [n_a n_b] G^-1 [d_a d_b] with G the Gram matrix of the unit
+/// normals at the feet (GeomAPI_ProjectPointOnSurf), which converges also where the surfaces
+/// meet at a small angle (alternating projections creep there at cos^2 of the angle per round).
+/// A Section edge's point can be within 10 tol of both surfaces and yet 10 tol / sin(angle) from
+/// their intersection; its foot is what our curves must pass near.
 inline Point3 footOnIntersection(const Point3& p, const TopoDS_Face& fa, const TopoDS_Face& fb) {
   const Handle(Geom_Surface) sa = BRep_Tool::Surface(fa), sb = BRep_Tool::Surface(fb);
   gp_Pnt x(p[0], p[1], p[2]);
   const double scale = std::max({1.0, std::abs(p[0]), std::abs(p[1]), std::abs(p[2])});
-  for (int it = 0; it < 500; ++it) {
-    const gp_Pnt x0 = x;
-    GeomAPI_ProjectPointOnSurf pa(x, sa);
-    if (pa.NbPoints() == 0) break;
-    GeomAPI_ProjectPointOnSurf pb(pa.NearestPoint(), sb);
-    if (pb.NbPoints() == 0) break;
-    x = pb.NearestPoint();
-    if (x.Distance(x0) < 1e-13 * scale) break;
+  const auto signedDistance = [](const Handle(Geom_Surface)& s, const gp_Pnt& q, gp_Vec& n) {
+    GeomAPI_ProjectPointOnSurf pr(q, s);
+    if (pr.NbPoints() == 0) return false;
+    double u = 0, v = 0;
+    pr.LowerDistanceParameters(u, v);
+    gp_Pnt f;
+    gp_Vec du, dv;
+    s->D1(u, v, f, du, dv);
+    n = du.Crossed(dv);
+    if (n.Magnitude() == 0) return false;
+    n.Normalize();
+    return true;
+  };
+  for (int it = 0; it < 50; ++it) {
+    gp_Vec na, nb;
+    if (!signedDistance(sa, x, na) || !signedDistance(sb, x, nb)) break;
+    GeomAPI_ProjectPointOnSurf pa(x, sa), pb(x, sb);
+    const double da = gp_Vec(pa.NearestPoint(), x).Dot(na), db = gp_Vec(pb.NearestPoint(), x).Dot(nb);
+    const double c = na.Dot(nb), det = 1 - c * c;
+    if (det < 1e-12) break;  // (nearly) tangent: no transversal foot
+    const double alpha = (da - c * db) / det, beta = (db - c * da) / det;
+    x.Translate(-alpha * na - beta * nb);
+    if (std::abs(alpha) + std::abs(beta) < 1e-13 * scale) break;
   }
   return {x.X(), x.Y(), x.Z()};
 }
