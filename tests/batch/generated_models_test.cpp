@@ -50,18 +50,6 @@ unsigned envUnsigned(const char* name, unsigned fallback) {
   return v != nullptr && *v != 0 ? static_cast<unsigned>(std::strtoul(v, nullptr, 10)) : fallback;
 }
 
-std::string matrixText(const gp_Trsf& T) {
-  std::string M;
-  for (int r = 1; r <= 3; ++r)
-    for (int c = 1; c <= 4; ++c) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.17g", T.Value(r, c));
-      if (!M.empty()) M += ',';
-      M += buf;
-    }
-  return M;
-}
-
 double dist3(const Point3& a, const Point3& b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); }
 
 struct ModelOutcome {

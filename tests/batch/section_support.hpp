@@ -2,6 +2,8 @@
 // Distances between our curves and OpenCASCADE's section edges, for the real-model tests.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include <BRepBuilderAPI_MakeVertex.hxx>
@@ -17,6 +19,7 @@
 #include <TopoDS_Vertex.hxx>
 #include <Geom_Curve.hxx>
 #include <gp_Pnt.hxx>
+#include <gp_Trsf.hxx>
 
 #include "zonotrace/result/intersection_result.hpp"
 
@@ -124,6 +127,19 @@ inline double distToFaces(const Point3& p, const TopoDS_Shape& s) {
   double best = 1e300;
   for (TopExp_Explorer ex(s, TopAbs_FACE); ex.More(); ex.Next()) best = std::min(best, distToFace(p, TopoDS::Face(ex.Current())));
   return best;
+}
+
+/// T as `zonotrace batch --transform-b` takes it: twelve numbers, 3x4 row-major, %.17g.
+inline std::string matrixText(const gp_Trsf& T) {
+  std::string M;
+  for (int r = 1; r <= 3; ++r)
+    for (int c = 1; c <= 4; ++c) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.17g", T.Value(r, c));
+      if (!M.empty()) M += ',';
+      M += buf;
+    }
+  return M;
 }
 
 inline double polylineLength(const IntersectionCurve& c) {

@@ -188,14 +188,7 @@ TEST_P(TwoModels, MatchesBRepAlgoAPISection) {
     Tt.SetTranslation(gp_Vec(gp_Dir(1.0, 0.5, 0.2)) * (0.03 * std::hypot(x1 - x0, y1 - y0, z1 - z0)));
     T = Tt * T;
   }
-  std::string M;
-  for (int r = 1; r <= 3; ++r)
-    for (int c = 1; c <= 4; ++c) {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.17g", T.Value(r, c));
-      if (!M.empty()) M += ',';
-      M += buf;
-    }
+  const std::string M = matrixText(T);
   // OpenCASCADE's answer, timed.
   const auto t0 = std::chrono::steady_clock::now();
   const TopoDS_Shape moved = BRepBuilderAPI_Transform(model::occtShape(m), T, true).Shape();

@@ -203,10 +203,11 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
             const double k = alongU ? bs->UKnot(i) : bs->VKnot(i);
             if (k == bound) return;
             double speed = 0;
-            for (const double f : {0.0, 0.5, 1.0}) {
+            for (int q = 0; q <= 8; ++q) {  // the speed across the knot line, sampled along it
+              const double f = q / 8.0;
               gp_Pnt P;
               gp_Vec du, dv;
-              bs->D1(alongU ? k : v0 + f * (v1 - v0), alongU ? u0 + f * (u1 - u0) : k, P, du, dv);
+              bs->D1(alongU ? k : u0 + f * (u1 - u0), alongU ? v0 + f * (v1 - v0) : k, P, du, dv);
               speed = std::max(speed, (alongU ? du : dv).Magnitude());
             }
             if (std::abs(bound - k) * speed <= I.faceTolerance[fi]) {
@@ -215,10 +216,14 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
             }
           }
         };
-        snapToKnot(u0, true);
-        snapToKnot(u1, true);
-        snapToKnot(v0, false);
-        snapToKnot(v1, false);
+        {
+          double su0 = u0, su1 = u1, sv0 = v0, sv1 = v1;
+          snapToKnot(su0, true);
+          snapToKnot(su1, true);
+          snapToKnot(sv0, false);
+          snapToKnot(sv1, false);
+          if (su1 > su0 && sv1 > sv0) u0 = su0, u1 = su1, v0 = sv0, v1 = sv1;  // (a face narrower than its tolerance keeps its bounds)
+        }
         info.bounds = {u0, u1, v0, v1};
         double a0, a1, b0, b1;
         bs->Bounds(a0, a1, b0, b1);
@@ -441,13 +446,13 @@ TrimClass classifyStepFace(const Model::Impl& I, int face, double u, double v, d
   const Handle(Geom_Surface)& s = I.surfaces[f];
   const ParamBox& pb = I.pcurveBounds[f];
   const double pu = s->IsUPeriodic() ? s->UPeriod() : 0, pv = s->IsVPeriodic() ? s->VPeriod() : 0;
-  TrimClass best = TrimClass::Outside;
+  TrimClass best = classifyAt(u, v);  // the given representative first: the usual answer
+  if (best == TrimClass::Inside || (pu == 0 && pv == 0)) return best;
   for (int i = -1; i <= 1; ++i)
     for (int j = -1; j <= 1; ++j) {
-      if ((i != 0 && pu == 0) || (j != 0 && pv == 0)) continue;
+      if ((i == 0 && j == 0) || (i != 0 && pu == 0) || (j != 0 && pv == 0)) continue;
       const double a = u + i * pu, b = v + j * pv;
-      const bool isGiven = i == 0 && j == 0;
-      if (!isGiven && (a < pb.u0 - tol2d || a > pb.u1 + tol2d || b < pb.v0 - tol2d || b > pb.v1 + tol2d)) continue;
+      if (a < pb.u0 - tol2d || a > pb.u1 + tol2d || b < pb.v0 - tol2d || b > pb.v1 + tol2d) continue;
       const TrimClass c = classifyAt(a, b);
       if (c == TrimClass::Inside) return c;
       if (c == TrimClass::OnBoundary) best = c;
