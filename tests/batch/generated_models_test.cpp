@@ -16,6 +16,14 @@
 // ZT_BREP_MODELS (default 4), ZT_BREP_SEED (first seed, default 1), ZT_BREP_VERBOSE=1.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -55,6 +63,7 @@ double dist3(const Point3& a, const Point3& b) { return std::hypot(a[0] - b[0], 
 struct ModelOutcome {
   std::size_t pairs = 0, incomplete = 0, curves = 0, ourPoints = 0, extraOnShapes = 0, sectionPoints = 0, missed = 0;
   double ourSeconds = 0, sectionSeconds = 0, worstOurs = 0, worstTheirs = 0, worstEnd = 0, maxPairSeconds = 0;
+  bool skipped = false;  ///< OCCT could not build the part
 };
 
 constexpr double kTol = 1e-6;
@@ -64,22 +73,55 @@ constexpr double kEndRadius = 2e-3;
 
 ModelOutcome runModel(unsigned seed) {
   ModelOutcome out;
-  PartGenerator gen(seed);
-  const GeneratedPart part = gen.make();
-  const gp_Trsf T = gen.motion(part.shape);
-  std::string what;
-  for (const auto& s : part.steps) what += (what.empty() ? "" : ", ") + s;
-  SCOPED_TRACE("seed " + std::to_string(seed) + " (size " + std::to_string(part.size) + " mm: " + what + ")");
+  // The part is built and written in a child process: OCCT's fillet builder can crash on its own
+  // input (a null location in ChFi3d_Builder::StartSol, seen once in ~400 parts), and that must not
+  // take the test down; such a seed is reported and skipped (it says nothing about our engine).
   const std::string path = scratch("generated_" + std::to_string(seed) + ".step").string();
-  {
+  const std::string info = path + ".info";
+  std::filesystem::remove(path);
+  const pid_t child = ::fork();
+  if (child == 0) {
     Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));  // the writer's statistics
+    PartGenerator gen(seed);
+    const GeneratedPart part = gen.make();
+    const gp_Trsf T = gen.motion(part.shape);
+    std::string steps;
+    for (const auto& st : part.steps) steps += (steps.empty() ? "" : ", ") + st;
+    std::ofstream(info) << part.size << "\n" << matrixText(T) << "\n" << steps << "\n";
     STEPControl_Writer w;
     w.Transfer(part.shape, STEPControl_AsIs);
-    if (w.Write(path.c_str()) != IFSelect_RetDone) {
-      ADD_FAILURE() << "cannot write " << path;
-      return out;
-    }
+    std::_Exit(w.Write(path.c_str()) == IFSelect_RetDone ? 0 : 1);
   }
+  int built = 0;
+  const auto started = std::chrono::steady_clock::now();
+  while (::waitpid(child, &built, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() - started > std::chrono::seconds(120)) {
+      ::kill(child, SIGKILL);
+      ::waitpid(child, &built, 0);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (!WIFEXITED(built) || WEXITSTATUS(built) != 0) {
+    std::cout << "seed " << seed << ": OCCT could not build the part (generator "
+              << (WIFSIGNALED(built) ? "killed by signal " + std::to_string(WTERMSIG(built)) : std::string("failed"))
+              << "), skipped\n";
+    out.skipped = true;
+    return out;
+  }
+  GeneratedPart part;
+  std::string what, motionText;
+  gp_Trsf T;
+  {
+    std::ifstream in(info);
+    in >> part.size;
+    in.ignore();
+    std::getline(in, motionText);
+    std::getline(in, what);
+    const model::AffineMap a = model::parseAffineMap(motionText);
+    T.SetValues(a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], a[9], a[10], a[11]);
+  }
+  SCOPED_TRACE("seed " + std::to_string(seed) + " (size " + std::to_string(part.size) + " mm: " + what + ")");
   // OCCT's section of what we read back (the same faces our job sees), one thread, timed.
   const model::Model m = model::Model::load(path);
   const auto t0 = std::chrono::steady_clock::now();
@@ -231,15 +273,20 @@ ModelOutcome runModel(unsigned seed) {
 TEST(GeneratedModels, EveryPairFinishesAndAgreesWithTheSection) {
   const unsigned count = envUnsigned("ZT_BREP_MODELS", 4), first = envUnsigned("ZT_BREP_SEED", 1);
   double ours = 0, theirs = 0;
-  std::size_t pairs = 0, incomplete = 0;
+  std::size_t pairs = 0, incomplete = 0, skipped = 0;
   for (unsigned s = first; s < first + count; ++s) {
     const ModelOutcome o = runModel(s);
+    if (o.skipped) {
+      ++skipped;
+      continue;
+    }
     ours += o.ourSeconds;
     theirs += o.sectionSeconds;
     pairs += o.pairs;
     incomplete += o.incomplete;
   }
-  std::cout << count << " generated models: " << pairs << " face pairs, " << incomplete << " incomplete; ours "
+  EXPECT_LT(skipped, count) << "no generated part could be built";
+  std::cout << count << " generated models (" << skipped << " not buildable by OCCT): " << pairs << " face pairs, " << incomplete << " incomplete; ours "
             << ours << " s vs BRepAlgoAPI_Section " << theirs << " s (ratio " << ours / theirs << ")\n";
 }
 
