@@ -176,13 +176,12 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const bool outOfTime = options.timeLimit > 0 && elapsed >= options.timeLimit;
       const bool outOfWork = workUsed >= options.workBudget;
+      const std::size_t left = c.patchPairs.size() - pairIndex;  // this one and the ones after it
       if (outOfTime || outOfWork) {
-        const std::size_t left = c.patchPairs.size() - pairIndex;
         if (incomplete == 0) firstReason = outOfTime ? "face pair time limit" : "face pair work budget";
         incomplete += left;
         break;
       }
-      const std::size_t left = c.patchPairs.size() - pairIndex;
       if (options.timeLimit > 0) po.timeLimit = (options.timeLimit - elapsed) / static_cast<double>(left);
       po.workBudget = std::max<std::uint64_t>(1, (options.workBudget - workUsed) / left);
       const IntersectionResult r = solver(A.patches()[pa].patch, B.patches()[pb].patch, po);
