@@ -29,11 +29,12 @@ foreach(folder ${ZT_TEST_FOLDERS})
     if(folder STREQUAL "cli")
       add_dependencies(zt_test_${folder} zonotrace)   # runs the built command line
     endif()
-    # The seeded property test runs 1000 pairs in the release build; under the sanitizers
-    # (about 10x slower) a shorter run of the same generators.
+    # The seeded property test runs 1000 pairs at the engine's default work budget in the release
+    # build; under the sanitizers (about 10x slower) a shorter run of the same generators with a
+    # smaller budget (its incomplete results are only counted).
     set(_zt_env "ZT_PROPERTY_COUNT=1000;ZT_STITCH_SPLITS=20")
     if(ZT_SANITIZE)
-      set(_zt_env "ZT_PROPERTY_COUNT=120;ZT_STITCH_SPLITS=3")
+      set(_zt_env "ZT_PROPERTY_COUNT=120;ZT_PROPERTY_BUDGET=200000;ZT_PROPERTY_DEADLINE=10;ZT_STITCH_SPLITS=3")
     endif()
     gtest_discover_tests(zt_test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ENVIRONMENT "${_zt_env}")
   endif()

@@ -1,8 +1,8 @@
 // Seeded property test of intersect()'s certificate: a result that says "complete" must be RIGHT.
 //
 // Pairs come from the adversarial generator (tests/support/adversarial.hpp), whose truth is exact
-// (segments and circular arcs). For each pair, intersect() runs with a moderate work budget (and a
-// watchdog deadline that cancels it); an incomplete result is counted, never a failure. A complete
+// (segments and circular arcs). For each pair, intersect() runs with the engine's default work
+// budget (and a watchdog deadline that cancels it). A complete
 // result is WRONG when any of these fails (all evaluation by the engine-independent oracle):
 //   (a) coverage: every truth sample lies within 1.1 tol + 2 e/sin(angle) of the output (chords of
 //       the curves, closed loops including the closing chord, isolated points), e = the largest
@@ -19,11 +19,15 @@
 //   ZT_PROPERTY_COUNT  number of pairs (default 1000), split evenly over the 6 families
 //   ZT_PROPERTY_ONLY   "family:seed", e.g. "loop-line:17": run that pair alone, verbosely
 //   ZT_PROPERTY_FAMILIES  comma-separated family names: run only those (each still gets COUNT/6)
-//   ZT_PROPERTY_BUDGET IntersectOptions.workBudget (default 200000)
-//   ZT_PROPERTY_DEADLINE  seconds before a pair is cancelled (default 1; counted incomplete)
+//   ZT_PROPERTY_BUDGET IntersectOptions.workBudget (default: the engine's, IntersectOptions{})
+//   ZT_PROPERTY_DEADLINE  seconds before a pair is cancelled (default 60; counted incomplete)
 //   ZT_PROPERTY_THREADS   workers running the engine (default: the hardware's threads)
 //   ZT_PROPERTY_CASES_OUT directory: write the wrong pairs there as case files (FORMAT.md), at most
 //                      ZT_PROPERTY_CASES_MAX (default 10)
+// With the engine's default budget, the fraction answered incomplete for want of work (the budget,
+// an undecided region; not the watchdog, which depends on the machine's load) must stay under 1 %:
+// work units are deterministic, so this is a property of the seeds, not of timing. With a budget
+// given (the sanitizer build's shorter run) incomplete results are only counted.
 // Long mode (new seeds): ZT_PROPERTY_SEED=$RANDOM ZT_PROPERTY_COUNT=20000
 //   build/tests/zt_test_trace --gtest_filter=CertificateProperty*
 #include <gtest/gtest.h>
@@ -236,6 +240,7 @@ zt::IntersectionResult runWithDeadline(const zts::AdversarialPair& pr, std::uint
 
 struct FamilyStats {
   int count = 0, right = 0, incomplete = 0, wrong = 0;
+  int cancelled = 0;  // incomplete because the watchdog cancelled the pair (machine-dependent)
   double seconds = 0, maxSeconds = 0;
   std::uint64_t slowestSeed = 0;
   std::map<std::string, int> incompleteReasons;
@@ -263,8 +268,10 @@ std::string summary(const zt::IntersectionResult& r) {
 TEST(CertificateProperty, CompleteResultsAreRight) {
   const std::uint64_t base = std::stoull(env("ZT_PROPERTY_SEED", "1"));
   const int count = std::stoi(env("ZT_PROPERTY_COUNT", "1000"));
-  const std::uint64_t budget = std::stoull(env("ZT_PROPERTY_BUDGET", "200000"));
-  const double deadline = std::stod(env("ZT_PROPERTY_DEADLINE", "1"));
+  const std::uint64_t defaultBudget = zt::IntersectOptions{}.workBudget;
+  const bool engineBudget = env("ZT_PROPERTY_BUDGET").empty();
+  const std::uint64_t budget = engineBudget ? defaultBudget : std::stoull(env("ZT_PROPERTY_BUDGET"));
+  const double deadline = std::stod(env("ZT_PROPERTY_DEADLINE", "60"));
   const std::string only = env("ZT_PROPERTY_ONLY");
   const std::string families = env("ZT_PROPERTY_FAMILIES");
   const std::string casesOut = env("ZT_PROPERTY_CASES_OUT");
@@ -360,6 +367,7 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
       v.fail("intersect threw: " + exception);
     } else if (res.status != zt::ResultStatus::Complete) {
       ++st.incomplete;
+      if (res.statusReason.find("cancelled") != std::string::npos) ++st.cancelled;
       std::string reason = res.statusReason.substr(0, res.statusReason.find_first_of(":(0123456789"));
       st.incompleteReasons[reason]++;
       if (st.incompleteSeeds[reason].size() < 4) st.incompleteSeeds[reason].push_back(seed);
@@ -390,7 +398,7 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
   }
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  int n = 0, right = 0, inc = 0, wrong = 0;
+  int n = 0, right = 0, inc = 0, wrong = 0, cancelled = 0;
   std::printf("\nCertificateProperty: base seed %llu, %zu pairs, workBudget %llu, deadline %.0f s\n",
               static_cast<unsigned long long>(base), jobs.size(), static_cast<unsigned long long>(budget), deadline);
   std::printf("  %-12s %6s %15s %11s %6s %9s %9s  %s\n", "family", "count", "complete-right", "incomplete", "WRONG",
@@ -410,10 +418,12 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
     n += s.count;
     right += s.right;
     inc += s.incomplete;
+    cancelled += s.cancelled;
     wrong += s.wrong;
   }
   std::printf("  %-12s %6d %15d %11d %6d   total %.1f s\n", "all", n, right, inc, wrong, total);
-  std::printf("  incomplete fraction %.2f%% (goal < 1%%)\n", 100.0 * inc / std::max(1, n));
+  std::printf("  incomplete fraction %.2f%% (goal < 1%%); %d of them cancelled by the %.0f s watchdog\n",
+              100.0 * inc / std::max(1, n), cancelled, deadline);
   std::sort(slow.begin(), slow.end(), [](const Slow& a, const Slow& b) { return a.seconds > b.seconds; });
   std::printf("  slowest pairs:");
   for (std::size_t k = 0; k < std::min<std::size_t>(8, slow.size()); ++k)
@@ -422,6 +432,10 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
   std::printf("\n");
   for (const auto& w : wrongList) std::printf("%s\n", w.c_str());
   EXPECT_EQ(wrong, 0) << wrong << " complete result(s) were wrong; see the WRONG lines above";
+  if (engineBudget && only.empty()) {
+    EXPECT_LT(100.0 * (inc - cancelled), 1.0 * n) << inc - cancelled << " of " << n
+                                                  << " pairs incomplete within the engine's default work budget";
+  }
 }
 
 }  // namespace

@@ -261,21 +261,22 @@ BoundaryRootResult BoundaryRootFinder::find(const BoxPair& pair, const BoundaryR
         }
         continue;
       }
-      // Bisect the widest free coordinate.
+      // Bisect the widest free coordinate of K(Y) ∩ Y, which holds every root of Y.
+      const Box3& z = kb;
       std::size_t w = 0;
       for (std::size_t i = 1; i < 3; ++i)
-        if (y[i].width() > y[w].width()) w = i;
-      if (y[w].width() <= kMinRelativeWidth * faceWidth) {
+        if (z[i].width() > z[w].width()) w = i;
+      if (z[w].width() <= kMinRelativeWidth * faceWidth) {
         res.why = "a boundary crossing could not be isolated (tangent to a face, or a curve inside it)";
         res.hasUndecided = true;
         res.undecided[static_cast<std::size_t>(k)] = value;
-        for (int i = 0; i < 3; ++i) res.undecided[static_cast<std::size_t>(free[i])] = y[static_cast<std::size_t>(i)].mid();
+        for (int i = 0; i < 3; ++i) res.undecided[static_cast<std::size_t>(free[i])] = z[static_cast<std::size_t>(i)].mid();
         return res;
       }
-      const double mid = y[w].mid();
-      Box3 left = y, right = y;
-      left[w] = Interval(y[w].lo(), mid);
-      right[w] = Interval(mid, y[w].hi());
+      const double mid = z[w].mid();
+      Box3 left = z, right = z;
+      left[w] = Interval(z[w].lo(), mid);
+      right[w] = Interval(mid, z[w].hi());
       stack.push_back(right);
       stack.push_back(left);
     }

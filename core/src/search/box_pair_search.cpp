@@ -269,24 +269,36 @@ class Search {
     return any;
   }
 
-  // The cheap ball cones first; the narrower ones only when those overlap.
+  // The cheap ball cones first; the narrower ones only when those overlap. `a` is a piece of A,
+  // `b` of B.
   bool conesSeparated(Piece& a, Piece& b) {
-    for (Piece* pc : {&a, &b})
-      if (!pc->ballDone) {
-        pc->ballCone = normalCone(pc->net, ConeMethod::Ball);
-        pc->ballDone = true;
-      }
+    ballCone(a, A_);
+    ballCone(b, B_);
     if (zonotrace::conesSeparated(a.ballCone, b.ballCone)) return true;
-    for (Piece* pc : {&a, &b}) narrowCone(*pc);
+    narrowCone(a, A_);
+    narrowCone(b, B_);
     return zonotrace::conesSeparated(a.narrowCone, b.narrowCone);
   }
-  void narrowCone(Piece& pc) {
-    if (pc.narrowDone) return;
-    if (!pc.ballDone) {
-      pc.ballCone = normalCone(pc.net, ConeMethod::Ball);
-      pc.ballDone = true;
+  // A split piece's net is released (its children hold the geometry); its cones, needed only for
+  // some pieces, are computed from the net cut out of the whole patch again: subPatch covers the
+  // box (a superset by one rounding) and carries its own error bound, so the cone is as sound.
+  template <class F>
+  void withNet(const Piece& pc, const PatchRef& whole, F&& f) {
+    if (pc.net.degreeU() > 0) {
+      f(pc.net);
+      return;
     }
-    pc.narrowCone = narrower(pc.ballCone, normalCone(pc.net, ConeMethod::Pairwise));
+    f(whole.subPatchOrSelf(pc.box));
+  }
+  void ballCone(Piece& pc, const PatchRef& whole) {
+    if (pc.ballDone) return;
+    withNet(pc, whole, [&](const BezierPatch& net) { pc.ballCone = normalCone(net, ConeMethod::Ball); });
+    pc.ballDone = true;
+  }
+  void narrowCone(Piece& pc, const PatchRef& whole) {
+    if (pc.narrowDone) return;
+    ballCone(pc, whole);
+    withNet(pc, whole, [&](const BezierPatch& net) { pc.narrowCone = narrower(pc.ballCone, normalCone(net, ConeMethod::Pairwise)); });
     pc.narrowDone = true;
   }
 
@@ -303,9 +315,7 @@ class Search {
         halves = pc->net.splitV(0.5);
         b0.v1 = b1.v0 = 0.5 * (b.v0 + b.v1);
       }
-      // The net goes next, and the piece may still be tested in other pairs.
-      if (opt_.stopAtRegular || opt_.narrowThinPieces) narrowCone(*pc);
-      pc->net = BezierPatch();  // children hold the geometry from now on
+      pc->net = BezierPatch();  // children hold the geometry from now on (withNet)
       const int c0 = makePiece(pool, std::move(halves.first), b0);
       const int c1 = makePiece(pool, std::move(halves.second), b1);
       pc = &pool[static_cast<std::size_t>(id)];
