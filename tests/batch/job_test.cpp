@@ -1,8 +1,11 @@
 // The job: determinism over threads, shards + merge, resume, progress, bad input.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <thread>
 
 #include <BRepBuilderAPI_MakeFace.hxx>
 #include <BRep_Builder.hxx>
@@ -125,6 +128,97 @@ TEST(BatchJob, ResumeAfterAStopContinuesWithoutRedoing) {
   EXPECT_EQ(runCli(job(cut, "--resume"), "r_resume3").status, 0);
 }
 
+// Lines of a file so far (the job writes and flushes one whole line per record).
+std::size_t linesIn(const std::string& path) {
+  std::ifstream in(path);
+  std::size_t n = 0;
+  for (std::string line; std::getline(in, line);) n += !line.empty();
+  return n;
+}
+
+// The screw against itself on one thread: 15 face pairs, a few seconds, time to stop in between.
+std::string screwStep() { return std::string(ZT_STEP_DIR) + "/screw.step"; }
+
+TEST(BatchJob, StopWritesWhatIsDoneAndResumeFinishesTheJob) {
+  batch::JobOptions o;
+  o.modelA = screwStep();
+  o.threads = 1;
+  o.progress = batch::ProgressMode::None;
+  std::ostringstream err;
+  o.output = scratch("stop_whole.jsonl").string();
+  const int wholeStatus = batch::runJob(o, err);
+  ASSERT_TRUE(wholeStatus == 0 || wholeStatus == 2) << err.str();
+  const auto whole = zt_test::recordsWithoutTiming(o.output);
+  ASSERT_GE(whole.size(), 4u);
+
+  // Stopped once the first record is out (header + 1 line).
+  CancellationToken stop;
+  o.stop = &stop;
+  o.output = scratch("stop_cut.jsonl").string();
+  std::filesystem::remove(o.output);
+  std::thread stopper([&] {
+    while (linesIn(o.output) < 2) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    stop.cancel();
+  });
+  const int status = batch::runJob(o, err);
+  stopper.join();
+  EXPECT_EQ(status, batch::kExitStopped) << err.str();
+  EXPECT_NE(err.str().find("stopped"), std::string::npos) << err.str();
+  nlohmann::json sum;
+  const auto cut = batch::readRecords(o.output, &sum);
+  ASSERT_TRUE(sum.is_object()) << "no summary after the stop";
+  EXPECT_TRUE(sum["stopped"].get<bool>());
+  EXPECT_GE(cut.size(), 1u);
+  EXPECT_GE(sum["pairs_not_done"].get<std::size_t>(), 1u);
+  EXPECT_EQ(cut.size() + sum["pairs_not_done"].get<std::size_t>(), sum["pairs"].get<std::size_t>());
+  for (const auto& r : cut) EXPECT_EQ(r["error"].get<std::string>().find("cancelled"), std::string::npos) << r.dump();
+
+  // --resume without a stop: the same records as the uninterrupted job, the done ones not redone.
+  o.stop = nullptr;
+  o.resume = true;
+  EXPECT_EQ(batch::runJob(o, err), wholeStatus) << err.str();
+  EXPECT_EQ(zt_test::recordsWithoutTiming(o.output), whole);
+  batch::readRecords(o.output, &sum);
+  EXPECT_EQ(sum["resumed_pairs"].get<std::size_t>(), cut.size());
+  EXPECT_FALSE(sum["stopped"].get<bool>());
+
+  // Stopped before it starts: no record, every pair not done, still a header and a summary.
+  CancellationToken early;
+  early.cancel();
+  o.stop = &early;
+  o.resume = false;
+  o.output = scratch("stop_early.jsonl").string();
+  EXPECT_EQ(batch::runJob(o, err), batch::kExitStopped);
+  nlohmann::json header;
+  EXPECT_TRUE(batch::readRecords(o.output, &sum, &header).empty());
+  EXPECT_TRUE(header.is_object());
+  EXPECT_EQ(sum["pairs_not_done"].get<std::size_t>(), sum["pairs"].get<std::size_t>());
+}
+
+TEST(BatchJob, SigtermStopsTheCommandCleanlyWithStatus143) {
+  const auto whole = scratch("sig_whole.jsonl").string(), out = scratch("sig.jsonl").string();
+  const std::string args = "batch " + screwStep() + " --threads 1 --progress none -o ";
+  const int wholeStatus = runCli(args + whole, "sig_whole").status;
+  std::filesystem::remove(out);
+  // In the background; SIGTERM once its first record is written; the shell reports its status.
+  const auto statusFile = scratch("sig.status").string();
+  const std::string cmd = "( " + std::string(ZT_CLI_PATH) + " " + args + out + " 2>" + scratch("sig.stderr").string() +
+                          " & pid=$!; n=0; while [ \"$(grep -c . " + out + " 2>/dev/null || echo 0)\" -lt 2 ] && [ $n -lt 30000 ]; do "
+                          "sleep 0.001; n=$((n+1)); done; kill -TERM $pid; wait $pid; echo $? > " + statusFile + " )";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  std::ifstream sf(statusFile);
+  int status = -1;
+  sf >> status;
+  EXPECT_EQ(status, 143);  // 128 + SIGTERM
+  nlohmann::json sum;
+  const auto cut = batch::readRecords(out, &sum);
+  ASSERT_TRUE(sum.is_object());
+  EXPECT_TRUE(sum["stopped"].get<bool>());
+  EXPECT_EQ(cut.size() + sum["pairs_not_done"].get<std::size_t>(), sum["pairs"].get<std::size_t>());
+  EXPECT_EQ(runCli(args + out + " --resume", "sig_resume").status, wholeStatus);
+  EXPECT_EQ(zt_test::recordsWithoutTiming(out), zt_test::recordsWithoutTiming(whole));
+}
+
 TEST(BatchJob, ProgressJsonIsOneObjectPerLine) {
   const auto out = scratch("p.jsonl").string();
   const auto r = runCli("batch " + zt_test::boxStep() + " --engine occt --progress json -o " + out, "progress");
@@ -210,6 +304,37 @@ TEST(BatchJob, FacesNotConvertedAreReportedAndSetTheExitStatus) {
   const auto partial = runCli("batch " + path + " --engine occt --progress none --allow-partial -o " + out, "offset2");
   EXPECT_EQ(partial.status, 0) << partial.err;
   EXPECT_NE(partial.err.find("not converted"), std::string::npos) << partial.err;
+}
+
+// A STEP file with the second half of its DATA section removed (cut at an entity boundary, then
+// properly terminated): it reads, but the shell's references to the removed faces dangle.
+TEST(BatchJob, FacesLostFromACutStepFileAreCountedAndSetTheExitStatus) {
+  std::ifstream in(screwStep(), std::ios::binary);
+  const std::string all((std::istreambuf_iterator<char>(in)), {});
+  const std::size_t data = all.find("DATA;") + 5, end = all.find("ENDSEC;", data);
+  ASSERT_NE(end, std::string::npos);
+  std::size_t cut = data + (end - data) / 2;
+  cut = all.rfind(";\n", cut) + 2;  // after a whole entity
+  const auto half = scratch("screw_half.step").string();
+  std::ofstream(half, std::ios::binary) << all.substr(0, cut) << "ENDSEC;\nEND-ISO-10303-21;\n";
+  // The truth from the two files read on their own: the full model's faces minus those read.
+  const std::size_t fullFaces = model::Model::load(screwStep()).faces().size();
+  const model::Model halfModel = model::Model::load(half);
+  ASSERT_LT(halfModel.faces().size(), fullFaces);
+  EXPECT_EQ(halfModel.fileLosses().facesLost, fullFaces - halfModel.faces().size());
+  EXPECT_GT(halfModel.fileLosses().entitiesFailed, 0u);
+  EXPECT_EQ(model::Model::load(screwStep()).fileLosses().facesLost, 0u);
+  EXPECT_EQ(model::Model::load(screwStep()).fileLosses().entitiesFailed, 0u);
+
+  const auto out = scratch("half.jsonl").string();
+  const auto r = runCli("batch " + half + " --progress none -o " + out, "half");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(std::to_string(fullFaces - halfModel.faces().size()) + " faces lost reading the file"), std::string::npos)
+      << r.err;
+  nlohmann::json sum;
+  batch::readRecords(out, &sum);
+  EXPECT_EQ(sum["faces_lost_in_file_a"].get<std::size_t>(), fullFaces - halfModel.faces().size());
+  EXPECT_EQ(runCli("batch " + half + " --progress none --allow-partial -o " + out, "half2").status, 0);
 }
 
 TEST(BatchJob, BadFilesGetOneClearErrorLine) {

@@ -1,4 +1,5 @@
 // `zonotrace batch` and `zonotrace merge`: parse, validate, call zonotrace::batch.
+#include <csignal>
 #include <iostream>
 
 #include "commands.hpp"
@@ -11,6 +12,39 @@ namespace zonotrace::cli {
 #ifndef ZT_HAVE_BATCH
 void addBatchCommand(CLI::App&, int&) {}
 #else
+
+// SIGINT / SIGTERM stop the job cleanly (JobOptions::stop): the handler only stores two lock-free
+// atomics, which is async-signal-safe. SA_RESETHAND: a second signal ends the process at once.
+namespace {
+CancellationToken gStop;
+volatile std::sig_atomic_t gSignal = 0;
+static_assert(std::atomic<bool>::is_always_lock_free);
+extern "C" void onStopSignal(int sig) {
+  gSignal = sig;
+  gStop.cancel();
+}
+
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = onStopSignal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;
+    sigaction(SIGINT, &sa, &oldInt_);
+    sigaction(SIGTERM, &sa, &oldTerm_);
+  }
+  ~StopOnSignals() {
+    sigaction(SIGINT, &oldInt_, nullptr);
+    sigaction(SIGTERM, &oldTerm_, nullptr);
+  }
+  StopOnSignals(const StopOnSignals&) = delete;
+  StopOnSignals& operator=(const StopOnSignals&) = delete;
+
+ private:
+  struct sigaction oldInt_ {}, oldTerm_ {};
+};
+}  // namespace
 
 void addBatchCommand(CLI::App& app, int& exitCode) {
   struct Args {
@@ -30,7 +64,8 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
       "Intersect every face pair of a model (B-rep check) or of two models that can meet.\n"
       "Models: STEP (.step/.stp) or Catmull-Clark control meshes (.obj/.off). Output: JSON Lines,\n"
       "one record per candidate face pair, then a summary. Exit 0: every pair complete; 2: some\n"
-      "pair incomplete or failed, or some face not converted (without --allow-partial); 1: bad input.");
+      "pair incomplete or failed, or some face not converted (without --allow-partial); 1: bad input;\n"
+      "130 / 143: stopped by SIGINT / SIGTERM (finished pairs and a summary written; --resume goes on).");
   b->add_option("models", args->models, "A [B]: one model (all pairs of distinct faces) or two (A x B)")
       ->required()
       ->expected(1, 2);
@@ -76,7 +111,10 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
       o.output = args->output;
       o.engine = batch::parseEngine(args->engine);
       if (!args->transform.empty()) o.transformB = model::parseAffineMap(args->transform);
+      o.stop = &gStop;
+      const StopOnSignals handlers;
       exitCode = batch::runJob(o, std::cerr);
+      if (exitCode == batch::kExitStopped && gSignal != 0) exitCode = 128 + gSignal;
     } catch (const std::exception& e) {
       std::cerr << "zonotrace batch: error: " << e.what() << "\n";
       exitCode = 1;

@@ -173,11 +173,19 @@ int runJob(const JobOptions& o, std::ostream& err) {
         err << "zonotrace batch: " << m->path() << ": face " << f.index << " (" << f.surfaceType
             << ") not converted, skipped: " << f.error << "\n";
       }
+    const char* consequence = o.allowPartial ? " (--allow-partial)" : " (exit status 2; --allow-partial accepts it)";
     if (lost > 0)
       err << "zonotrace batch: warning: " << m->path() << ": " << lost << " of " << m->faces().size()
-          << " faces not converted; their intersections are missing from the output"
-          << (o.allowPartial ? " (--allow-partial)" : " (exit status 2; --allow-partial accepts it)") << "\n";
+          << " faces not converted; their intersections are missing from the output" << consequence << "\n";
     facesLost += lost;
+    // Faces the file refers to but that never reached the model (a file cut short, dangling
+    // references): nothing of them can be intersected.
+    if (const model::FileLosses& fl = m->fileLosses(); fl.facesLost > 0 || fl.entitiesFailed > 0) {
+      err << "zonotrace batch: warning: " << m->path() << ": " << fl.facesLost << " faces lost reading the file ("
+          << fl.entitiesFailed << " entities failed to load: missing or dangling references); their intersections are "
+          << "missing from the output" << consequence << "\n";
+      facesLost += std::max<std::size_t>(fl.facesLost, 1);
+    }
   }
   const model::Model& Bref = twoModels ? B : A;
   const BroadPhaseResult bp = broadPhase(A, twoModels ? &B : nullptr, o.tolerance);
@@ -247,39 +255,53 @@ int runJob(const JobOptions& o, std::ostream& err) {
   io.tolerance = o.tolerance;
   io.workBudget = o.workBudget;
   io.timeLimit = o.pairTimeLimit;
-  CancellationToken cancel;
-  io.cancel = &cancel;
+  CancellationToken neverStopped;
+  io.cancel = o.stop != nullptr ? o.stop : &neverStopped;
+  const auto stopRequested = [&] { return io.cancel->isCancelled(); };
 
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
   const unsigned nthreads = std::max(1u, std::min<unsigned>(o.threads > 0 ? static_cast<unsigned>(o.threads) : hw,
                                                             static_cast<unsigned>(std::max<std::size_t>(1, todo.size()))));
+  // A stop (o.stop, set by SIGINT/SIGTERM in the command line): no pair is started after it, and a
+  // pair it cut short is not written (it is not an answer; --resume redoes it). A pair that
+  // finished complete is written even if the stop came while it ran.
   std::vector<std::optional<nlohmann::json>> slots(todo.size());
+  std::vector<char> dropped(todo.size(), 0);
   std::atomic<std::size_t> next{0};
   std::mutex mu;
   std::condition_variable cv;
   std::atomic<std::uint64_t> curvesSoFar{0};
+  unsigned running = nthreads;  // workers still taking pairs (guarded by mu)
   std::vector<std::thread> pool;
   for (unsigned t = 0; t < nthreads; ++t)
     pool.emplace_back([&] {
       for (;;) {
+        if (stopRequested()) break;
         const std::size_t i = next.fetch_add(1);
-        if (i >= todo.size()) return;
+        if (i >= todo.size()) break;
         FacePairRecord r = intersectFacePair(A, Bref, bp.facePairs[todo[i]], solver, io);
-        curvesSoFar += r.curves.size();
-        nlohmann::json j = toJson(r);
+        const bool cut = stopRequested() && r.status != "complete";
+        if (!cut) curvesSoFar += r.curves.size();
+        nlohmann::json j = cut ? nlohmann::json() : toJson(r);
         {
           std::lock_guard<std::mutex> lock(mu);
           slots[i] = std::move(j);
+          dropped[i] = cut;
         }
         cv.notify_one();
       }
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        --running;
+      }
+      cv.notify_all();
     });
 
   // The writer: records in candidate order, previous ones re-emitted in place, each flushed whole.
   ProgressReporter progress(o.progress, stderr, mine.size());
   std::uint64_t done = previous.size();
   for (const auto& [h, r] : previous) curvesSoFar += r["curves"].size();
-  std::size_t nextSlot = 0;
+  std::size_t nextSlot = 0, notDone = 0;
   for (std::size_t k : mine) {
     const auto h = hashPair(bp.facePairs[k].faceA, bp.facePairs[k].faceB);
     nlohmann::json rec;
@@ -287,15 +309,19 @@ int runJob(const JobOptions& o, std::ostream& err) {
       rec = previous[h];
     } else {
       std::unique_lock<std::mutex> lock(mu);
-      while (!slots[nextSlot]) {
+      while (!slots[nextSlot] && running > 0) {
         cv.wait_for(lock, std::chrono::milliseconds(200));
         lock.unlock();
         progress.update(done, curvesSoFar.load());
         lock.lock();
       }
-      rec = std::move(*slots[nextSlot]);
-      slots[nextSlot].reset();
-      ++nextSlot;
+      const std::size_t i = nextSlot++;
+      if (!slots[i] || dropped[i]) {  // never started, or cut short by the stop
+        ++notDone;
+        continue;
+      }
+      rec = std::move(*slots[i]);
+      slots[i].reset();
       ++done;
     }
     counts.add(rec);
@@ -318,6 +344,10 @@ int runJob(const JobOptions& o, std::ostream& err) {
   s["patches_b"] = Bref.patches().size();
   s["face_errors_a"] = faceErrors(A);
   s["face_errors_b"] = faceErrors(Bref);
+  s["faces_lost_in_file_a"] = A.fileLosses().facesLost;
+  s["faces_lost_in_file_b"] = Bref.fileLosses().facesLost;
+  s["entities_failed_a"] = A.fileLosses().entitiesFailed;
+  s["entities_failed_b"] = Bref.fileLosses().entitiesFailed;
   s["allow_partial"] = o.allowPartial;
   s["all_face_pairs"] = bp.allFacePairs;
   s["all_patch_pairs"] = bp.allPatchPairs;
@@ -335,6 +365,9 @@ int runJob(const JobOptions& o, std::ostream& err) {
   s["isolated_points"] = counts.isolated;
   s["pair_seconds"] = counts.seconds;
   s["unfinished_pairs"] = counts.unfinished;
+  // Stopped (SIGINT/SIGTERM): the pairs without a record; `--resume` does them.
+  s["stopped"] = stopRequested();
+  s["pairs_not_done"] = notDone;
   s["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   {  // the process's peak resident memory (models, broad phase and every worker's face pairs)
     struct rusage ru {};
@@ -344,7 +377,7 @@ int runJob(const JobOptions& o, std::ostream& err) {
   out->flush();
   if (!*out) return fail((jsonlPath.empty() ? std::string("stdout") : jsonlPath) + ": write failed");
 #ifdef ZT_HAVE_IO
-  if (!scenePath.empty()) {
+  if (!scenePath.empty() && !stopRequested()) {
     file.close();
     std::vector<FacePairRecord> records;
     for (const auto& rj : readRecords(jsonlPath)) records.push_back(recordFromJson(rj));
@@ -373,6 +406,11 @@ int runJob(const JobOptions& o, std::ostream& err) {
     }
   }
 #endif
+  if (stopRequested()) {
+    err << "zonotrace batch: stopped: " << done << " of " << mine.size() << " face pairs written, " << notDone
+        << " not done" << (jsonlPath.empty() ? "" : " (--resume continues " + jsonlPath + ")") << "\n";
+    return kExitStopped;
+  }
   return (counts.incomplete + counts.error) == 0 && (facesLost == 0 || o.allowPartial) ? 0 : 2;
 }
 
@@ -449,6 +487,16 @@ int mergeShards(const std::vector<std::string>& inputs, const std::string& outpu
   s["isolated_points"] = counts.isolated;
   s["pair_seconds"] = counts.seconds;
   s["unfinished_pairs"] = counts.unfinished;
+  {  // a shard stopped early (SIGINT/SIGTERM) leaves pairs without a record
+    bool stopped = false;
+    std::uint64_t notDone = 0;
+    for (const auto& sh : summaries) {
+      stopped = stopped || sh.value("stopped", false);
+      notDone += sh.value("pairs_not_done", std::uint64_t{0});
+    }
+    s["stopped"] = stopped;
+    s["pairs_not_done"] = notDone;
+  }
   s["seconds"] = seconds;  // wall time of the slowest shard
   *out << nlohmann::json{{"summary", s}}.dump() << '\n';
   out->flush();
@@ -459,7 +507,9 @@ int mergeShards(const std::vector<std::string>& inputs, const std::string& outpu
     return 2;
   }
   const bool facesLost = s.value("face_errors_a", nlohmann::json::array()).size() +
-                              s.value("face_errors_b", nlohmann::json::array()).size() > 0;
+                              s.value("face_errors_b", nlohmann::json::array()).size() +
+                              s.value("faces_lost_in_file_a", std::size_t{0}) + s.value("faces_lost_in_file_b", std::size_t{0}) +
+                              s.value("entities_failed_a", std::size_t{0}) + s.value("entities_failed_b", std::size_t{0}) > 0;
   return (counts.incomplete + counts.error) == 0 && (!facesLost || s.value("allow_partial", false)) ? 0 : 2;
 }
 

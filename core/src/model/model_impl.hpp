@@ -33,6 +33,7 @@ struct ModelBuilder {
   static std::string& kind(Model& m) { return m.kind_; }
   static std::vector<FaceInfo>& faces(Model& m) { return m.faces_; }
   static std::vector<FacePatch>& patches(Model& m) { return m.patches_; }
+  static FileLosses& losses(Model& m) { return m.losses_; }
   static Model::Impl& impl(Model& m) { return *m.impl_; }
 };
 

@@ -27,6 +27,15 @@
 #include <Message_Messenger.hxx>
 #include <Message_PrinterOStream.hxx>
 #include <STEPControl_Reader.hxx>
+#include <Interface_Check.hxx>
+#include <Interface_CheckIterator.hxx>
+#include <Interface_InterfaceModel.hxx>
+#include <StepShape_ConnectedFaceSet.hxx>
+#include <StepShape_Face.hxx>
+#include <StepShape_HArray1OfFace.hxx>
+#include <TopExp.hxx>
+#include <TopTools_IndexedMapOfShape.hxx>
+#include <XSControl_WorkSession.hxx>
 #include <Standard_Failure.hxx>
 #include <TColStd_Array1OfReal.hxx>
 #include <TColStd_Array2OfReal.hxx>
@@ -127,8 +136,25 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
     STEPControl_Reader reader;
     if (reader.ReadFile(path.c_str()) != IFSelect_RetDone)
       throw ModelError(path + ": OpenCASCADE cannot read this STEP file");
+    // What the file declares, before the transfer: its shells' face references (an unresolved
+    // one is read as a null entry) and its face entities; the load failures OpenCASCADE checked.
+    std::size_t missingRefs = 0, faceEntities = 0;
+    const Handle(Interface_InterfaceModel) stepModel = reader.Model();
+    for (Standard_Integer i = 1; i <= stepModel->NbEntities(); ++i) {
+      const Handle(Standard_Transient) e = stepModel->Value(i);
+      if (e->IsKind(STANDARD_TYPE(StepShape_Face))) ++faceEntities;
+      if (const auto cfs = Handle(StepShape_ConnectedFaceSet)::DownCast(e); !cfs.IsNull() && !cfs->CfsFaces().IsNull())
+        for (Standard_Integer k = cfs->CfsFaces()->Lower(); k <= cfs->CfsFaces()->Upper(); ++k)
+          missingRefs += cfs->CfsFaces()->Value(k).IsNull() ? 1 : 0;
+    }
+    const Interface_CheckIterator checks = reader.WS()->ModelCheckList();
+    for (checks.Start(); checks.More(); checks.Next()) ModelBuilder::losses(m).entitiesFailed += checks.Value()->HasFailed() ? 1 : 0;
     reader.TransferRoots();
     I.shape = reader.OneShape();
+    TopTools_IndexedMapOfShape transferred;
+    if (!I.shape.IsNull()) TopExp::MapShapes(I.shape, TopAbs_FACE, transferred);
+    const auto got = static_cast<std::size_t>(transferred.Extent());
+    ModelBuilder::losses(m).facesLost = missingRefs + (faceEntities > got ? faceEntities - got : 0);
   } catch (const Standard_Failure& f) {
     throw ModelError(path + ": OpenCASCADE failed reading the STEP file (" + occtMessage(f) + ")");
   }

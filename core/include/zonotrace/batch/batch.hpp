@@ -92,11 +92,21 @@ struct JobOptions {
   /// Faces that could not be converted to patches are skipped either way (one warning line each
   /// and one with their count on `err`, listed in the summary); false: they make the exit status 2.
   bool allowPartial = false;
+  /// Set (from any thread, or a signal handler: a lock-free atomic store) to stop the job: no face
+  /// pair is started after it, the running ones are cancelled and not written (a pair that still
+  /// finished complete is), the records done are flushed and the summary says "stopped": true with
+  /// "pairs_not_done"; `resume` then continues the file. Null: never stopped.
+  const CancellationToken* stop = nullptr;
 };
+
+/// runJob's status after a stop (JobOptions::stop). The command line exits 128 + the signal's
+/// number instead (130 for SIGINT, 143 for SIGTERM), as shells and job schedulers expect.
+inline constexpr int kExitStopped = 3;
 
 /// Runs the job. Exit status: 0 every pair complete (and every face converted, or allowPartial),
 /// 2 some pair incomplete or failed, or some face not converted without allowPartial,
-/// 1 a fatal error (bad file, bad options) after one clear line on `err`.
+/// kExitStopped (3) stopped before the end, 1 a fatal error (bad file, bad options) after one
+/// clear line on `err`.
 int runJob(const JobOptions& options, std::ostream& err);
 
 /// The picture of a job: the faces of `a` (and of `b`, null for a one-model job) tessellated for

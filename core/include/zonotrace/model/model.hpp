@@ -72,6 +72,16 @@ struct FaceMesh {
   std::vector<std::array<std::uint32_t, 3>> triangles;  ///< counter-clockwise seen from the normals' side
 };
 
+/// What a STEP file declares that did not reach the model (a file cut short inside its DATA
+/// section, entities missing or dangling). Such faces are not in faces(): only counted.
+struct FileLosses {
+  /// Faces the file's shells refer to that are missing from it (unresolved references), plus
+  /// face entities OpenCASCADE read but could not transfer into the shape.
+  std::size_t facesLost = 0;
+  /// Entities OpenCASCADE reported load failures for (unresolved references, bad parameters).
+  std::size_t entitiesFailed = 0;
+};
+
 /// 3×4 row-major [R|t]: x' = R x + t.
 using AffineMap = std::array<double, 12>;
 /// Parses "r00,r01,r02,t0,r10,...": exactly twelve finite comma-separated numbers; throws std::invalid_argument.
@@ -92,6 +102,8 @@ class Model {
   const std::vector<FaceInfo>& faces() const { return faces_; }
   const std::vector<FacePatch>& patches() const { return patches_; }
   std::size_t convertedFaceCount() const;
+  /// STEP: faces and entities of the file lost on reading (all zero for a sound file and for meshes).
+  const FileLosses& fileLosses() const { return losses_; }
 
   /// Applies x' = R x + t to every patch (the trims live in (u,v) and do not change).
   void transform(const AffineMap& m);
@@ -120,6 +132,7 @@ class Model {
   std::string path_, kind_;
   std::vector<FaceInfo> faces_;
   std::vector<FacePatch> patches_;
+  FileLosses losses_;
   std::unique_ptr<Impl> impl_;
   friend struct ModelBuilder;
 };
