@@ -219,6 +219,44 @@ TEST(BatchJob, SigtermStopsTheCommandCleanlyWithStatus143) {
   EXPECT_EQ(zt_test::recordsWithoutTiming(out), zt_test::recordsWithoutTiming(whole));
 }
 
+// The box 2 x 1.5 x 1 against a copy shifted by 1 along x: four faces coincide with their copies
+// over x in [1, 2] (areas 1, 1, 1.5, 1.5: 5 in all, exactly); every other pair meets in curves.
+TEST(BatchJob, OverlapsOfCoincidentFacesAreKept) {
+  const auto out = scratch("overlap.jsonl").string();
+  const std::string shift = "1,0,0,1,0,1,0,0,0,0,1,0";
+  ASSERT_EQ(runCli("batch " + zt_test::boxStep() + " --transform-b " + shift + " --progress none -o " + out, "overlap").status, 0);
+  nlohmann::json sum;
+  const auto recs = batch::readRecords(out, &sum);
+  EXPECT_EQ(sum["overlaps"].get<int>(), 4);
+  const model::Model a = model::Model::load(zt_test::boxStep());
+  model::Model b = model::Model::load(zt_test::boxStep());
+  b.transform(model::parseAffineMap(shift));
+  // Each region is two outlines, one in each face's parameters (not matched vertex by vertex):
+  // each must enclose the coincident area, measured in 3D on its own face.
+  const auto polygonArea = [](const model::Model& m, int face, const std::vector<Point2>& poly) {
+    Vec3 twice{0, 0, 0};  // 2 x the vector area of the (planar) polygon
+    for (std::size_t k = 0; k < poly.size(); ++k) {
+      const Vec3 p = m.evaluateFace(face, poly[k][0], poly[k][1]);
+      const Vec3 q = m.evaluateFace(face, poly[(k + 1) % poly.size()][0], poly[(k + 1) % poly.size()][1]);
+      twice = {twice[0] + p[1] * q[2] - p[2] * q[1], twice[1] + p[2] * q[0] - p[0] * q[2], twice[2] + p[0] * q[1] - p[1] * q[0]};
+    }
+    return 0.5 * std::hypot(twice[0], twice[1], twice[2]);
+  };
+  double area = 0, areaB = 0;
+  for (const auto& rj : recs) {
+    const batch::FacePairRecord r = batch::recordFromJson(rj);
+    ASSERT_EQ(r.overlaps.size(), r.overlapSources.size());
+    for (const OverlapRegion& o : r.overlaps) {
+      ASSERT_GE(o.uvA.size(), 3u);
+      ASSERT_GE(o.stB.size(), 3u);
+      area += polygonArea(a, r.faceA, o.uvA);
+      areaB += polygonArea(b, r.faceB, o.stB);
+    }
+  }
+  EXPECT_NEAR(areaB, 5.0, 1e-9);
+  EXPECT_NEAR(area, 5.0, 1e-9);
+}
+
 TEST(BatchJob, ProgressJsonIsOneObjectPerLine) {
   const auto out = scratch("p.jsonl").string();
   const auto r = runCli("batch " + zt_test::boxStep() + " --engine occt --progress json -o " + out, "progress");

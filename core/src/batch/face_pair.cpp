@@ -44,6 +44,17 @@ struct Clipper {
   bool inside(const Point2& uv, const Point2& st) const {
     return ca(uv) != model::TrimClass::Outside && cb(st) != model::TrimClass::Outside;
   }
+  /// A vertex of the region, or its centroid (vertex average), inside both trims.
+  bool anyInside(const OverlapRegion& o) const {
+    Point2 centreA{0, 0}, centreB{0, 0};
+    const double n = static_cast<double>(o.uvA.size());
+    for (std::size_t k = 0; k < o.uvA.size(); ++k) {
+      if (inside(o.uvA[k], o.stB[k])) return true;
+      centreA = {centreA[0] + o.uvA[k][0] / n, centreA[1] + o.uvA[k][1] / n};
+      centreB = {centreB[0] + o.stB[k][0] / n, centreB[1] + o.stB[k][1] / n};
+    }
+    return inside(centreA, centreB);
+  }
 
   static Point2 lerp2(const Point2& a, const Point2& b, double t) { return {a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])}; }
   static Point3 lerp3(const Point3& a, const Point3& b, double t) {
@@ -170,6 +181,7 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
     // share of what the ones before it left (so one hard patch pair cannot starve the rest), and
     // once either is spent the rest are not started (and counted).
     std::uint64_t workUsed = 0;
+    const Clipper clipper{A, B, c.faceA, c.faceB, tol};
     for (std::size_t pairIndex = 0; pairIndex < c.patchPairs.size(); ++pairIndex) {
       const auto [pa, pb] = c.patchPairs[pairIndex];
       IntersectOptions po = options;
@@ -195,6 +207,15 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
         for (auto& q : m.curve.stB) q = B.faceParams(pb, q[0], q[1]);
         pieces.push_back(std::move(m));
       }
+      for (const OverlapRegion& o : r.overlaps) {
+        OverlapRegion m;
+        for (const Point2& q : o.uvA) m.uvA.push_back(A.faceParams(pa, q[0], q[1]));
+        for (const Point2& q : o.stB) m.stB.push_back(B.faceParams(pb, q[0], q[1]));
+        if (!m.uvA.empty() && m.uvA.size() == m.stB.size() && clipper.anyInside(m)) {
+          rec.overlaps.push_back(std::move(m));
+          rec.overlapSources.push_back({pa, pb});
+        }
+      }
       for (const IsolatedPoint& ip : r.isolatedPoints) {
         IsolatedPoint m = ip;
         m.uvA = A.faceParams(pa, ip.uvA[0], ip.uvA[1]);
@@ -210,7 +231,6 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
     // Points within tol of a trim count as on it. A wider band moves the end of a curve that leaves
     // a face at a grazing angle theta by band / sin(theta): with 10 tol, screw x copy ends were up to
     // 6.3e-4 from BRepAlgoAPI_Section's, with tol 1.3e-5.
-    const Clipper clipper{A, B, c.faceA, c.faceB, tol};
     stitch::StitchOptions so;
     so.tolerance = tol;
     so.faceA = A.faces()[static_cast<std::size_t>(c.faceA)].bounds;
@@ -244,6 +264,8 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
     rec.curves.clear();
     rec.curveSources.clear();
     rec.isolatedPoints.clear();
+    rec.overlaps.clear();
+    rec.overlapSources.clear();
   }
   rec.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rec;
@@ -272,6 +294,13 @@ nlohmann::json toJson(const FacePairRecord& r) {
   nlohmann::json iso = nlohmann::json::array();
   for (const auto& p : r.isolatedPoints) iso.push_back({{"point", p.point}, {"uv_a", p.uvA}, {"st_b", p.stB}});
   j["isolated_points"] = std::move(iso);
+  nlohmann::json ov = nlohmann::json::array();
+  for (std::size_t k = 0; k < r.overlaps.size(); ++k) {
+    nlohmann::json oj{{"uv_a", r.overlaps[k].uvA}, {"st_b", r.overlaps[k].stB}};
+    if (k < r.overlapSources.size()) oj["patch_pair"] = r.overlapSources[k];
+    ov.push_back(std::move(oj));
+  }
+  j["overlaps"] = std::move(ov);
   j["seconds"] = r.seconds;
   return j;
 }
@@ -299,6 +328,13 @@ FacePairRecord recordFromJson(const nlohmann::json& j) {
     p.uvA = pj.at("uv_a").get<Point2>();
     p.stB = pj.at("st_b").get<Point2>();
     r.isolatedPoints.push_back(p);
+  }
+  for (const auto& oj : j.value("overlaps", nlohmann::json::array())) {
+    OverlapRegion o;
+    o.uvA = oj.at("uv_a").get<std::vector<Point2>>();
+    o.stB = oj.at("st_b").get<std::vector<Point2>>();
+    r.overlaps.push_back(std::move(o));
+    r.overlapSources.push_back(oj.value("patch_pair", std::pair<std::size_t, std::size_t>{}));
   }
   r.seconds = j.value("seconds", 0.0);
   return r;

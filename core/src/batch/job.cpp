@@ -78,7 +78,7 @@ std::vector<nlohmann::json> readRecords(const std::string& path, nlohmann::json*
 namespace {
 
 struct Counts {
-  std::uint64_t complete = 0, incomplete = 0, error = 0, curves = 0, closed = 0, isolated = 0;
+  std::uint64_t complete = 0, incomplete = 0, error = 0, curves = 0, closed = 0, isolated = 0, overlaps = 0;
   double seconds = 0;
   nlohmann::json unfinished = nlohmann::json::array();  ///< face pairs not complete: which and why
   void add(const nlohmann::json& r) {
@@ -94,6 +94,7 @@ struct Counts {
       if (c.value("closed", false)) ++closed;
     }
     isolated += r.value("isolated_points", nlohmann::json::array()).size();
+    overlaps += r.value("overlaps", nlohmann::json::array()).size();
     seconds += r.value("seconds", 0.0);
   }
 };
@@ -363,6 +364,7 @@ int runJob(const JobOptions& o, std::ostream& err) {
   s["curves"] = counts.curves;
   s["closed_curves"] = counts.closed;
   s["isolated_points"] = counts.isolated;
+  s["overlaps"] = counts.overlaps;
   s["pair_seconds"] = counts.seconds;
   s["unfinished_pairs"] = counts.unfinished;
   // Stopped (SIGINT/SIGTERM): the pairs without a record; `--resume` does them.
@@ -485,6 +487,7 @@ int mergeShards(const std::vector<std::string>& inputs, const std::string& outpu
   s["curves"] = counts.curves;
   s["closed_curves"] = counts.closed;
   s["isolated_points"] = counts.isolated;
+  s["overlaps"] = counts.overlaps;
   s["pair_seconds"] = counts.seconds;
   s["unfinished_pairs"] = counts.unfinished;
   {  // a shard stopped early (SIGINT/SIGTERM) leaves pairs without a record

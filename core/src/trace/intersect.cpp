@@ -596,6 +596,15 @@ class Tracer {
 
   void explain(std::size_t i) {
     LeafRecord& L = leaves[i];
+    if (insideOverlap(L.pair)) {
+      // Its intersection is part of the coincident region (one of its boxes lies in an overlap
+      // leaf's): it joins the overlap leaves, so that the region's outline in the other patch's
+      // plane covers its box too (buildOverlapRegions snaps the outline onto the true region).
+      overlapLeaves.push_back(L.pair);
+      L.state = LeafState::Explained;
+      L.byRoots = false;
+      return;
+    }
     if (spatiallyCovered(L.pair)) {
       L.state = LeafState::Explained;
       L.byRoots = false;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "zonotrace/enclose/enclosure.hpp"
+
 namespace zonotrace::trace {
 namespace {
 
@@ -41,8 +43,12 @@ TangencyInfo classifyTangency(const BezierPatch& A, const BezierPatch& B, const 
     return info;
   }
   const double D11 = HA[0] - HB[0], D12 = HA[1] - HB[1], D22 = HA[2] - HB[2];
+  // Curvature differences are measured against the larger of the surfaces' own curvatures and the
+  // patches' scale 1/L (L: the larger control-net diameter): two planes have Hessians of rounding
+  // size, against which alone every coplanar point would pass for a touching point.
+  const double L = std::max(controlPointBox(A).diameter(), controlPointBox(B).diameter());
   const double scale = std::max({std::fabs(HA[0]), std::fabs(HA[1]), std::fabs(HA[2]), std::fabs(HB[0]),
-                                 std::fabs(HB[1]), std::fabs(HB[2]), 1e-300});
+                                 std::fabs(HB[1]), std::fabs(HB[2]), L > 0 ? 1 / L : 0.0, 1e-300});
   const double mean = 0.5 * (D11 + D22), rad = std::hypot(0.5 * (D11 - D22), D12);
   double l1 = mean + rad, l2 = mean - rad;
   if (std::fabs(l1) < std::fabs(l2)) std::swap(l1, l2);

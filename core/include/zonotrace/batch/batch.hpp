@@ -55,6 +55,12 @@ struct FacePairRecord {
   /// Per curve: the patch pairs (indices into the models' patches) it was stitched from.
   std::vector<std::vector<std::pair<std::size_t, std::size_t>>> curveSources;
   std::vector<IsolatedPoint> isolatedPoints;
+  /// Where the two faces coincide: one region per patch pair that found one (the engine's overlap
+  /// outlines, outer boundary, one in each face's own parameters, not matched vertex by vertex;
+  /// regions of neighbouring patch pairs are not merged). The faces' trims are not cut into a polygon: a region is kept when one of
+  /// its vertices or its centroid is inside both trims.
+  std::vector<OverlapRegion> overlaps;
+  std::vector<std::pair<std::size_t, std::size_t>> overlapSources;  ///< per region: its patch pair
   double seconds = 0;
 };
 
