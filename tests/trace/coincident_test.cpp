@@ -140,5 +140,49 @@ TEST(PartlyCoincidentPlanes, BothOutlinesEncloseTheExactOverlap) {
   }
 }
 
+// Two overlapping pieces of one curved surface (a random bicubic height field, cut out by exact
+// de Casteljau subdivision at random parameters): partly coincident, as faces split from one
+// surface are. The coincident region is the common parameter rectangle, known exactly in each
+// piece's own parameters; each outline's bounding box must be that rectangle within 2 tol in 3D
+// (outlines are staircases of leaf boxes snapped onto the region, so only their extent is exact).
+TEST(PartlyCoincidentPieces, OutlinesSpanTheCommonParameterRectangle) {
+  std::mt19937_64 rng(1215);
+  std::uniform_real_distribution<double> u01(0, 1);
+  for (int seed = 0; seed < 50; ++seed) {
+    std::vector<Vec3> pts;
+    for (int i = 0; i <= 3; ++i)
+      for (int j = 0; j <= 3; ++j) pts.push_back({i / 3.0, j / 3.0, 0.3 * (u01(rng) - 0.5)});
+    const BezierPatch S(3, 3, pts);
+    // A = S on [0, a1] x [0, b1], B = S on [c0, 1] x [d0, 1], overlapping in [c0, a1] x [d0, b1].
+    const double a1 = 0.55 + 0.35 * u01(rng), b1 = 0.55 + 0.35 * u01(rng);
+    const double c0 = 0.1 + 0.35 * u01(rng), d0 = 0.1 + 0.35 * u01(rng);
+    const BezierPatch A = S.subPatch({0, a1, 0, b1}), B = S.subPatch({c0, 1, d0, 1});
+    IntersectOptions o;
+    o.tolerance = 1e-6;
+    const IntersectionResult r = intersect(A, B, o);
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    EXPECT_EQ(r.status, ResultStatus::Complete) << r.statusReason;
+    ASSERT_EQ(r.overlaps.size(), 1u);
+    EXPECT_TRUE(r.isolatedPoints.empty()) << r.isolatedPoints.size() << " isolated points";
+    const auto extent = [](const std::vector<Point2>& poly) {
+      std::array<double, 4> e{1e300, -1e300, 1e300, -1e300};
+      for (const Point2& p : poly) e = {std::min(e[0], p[0]), std::max(e[1], p[0]), std::min(e[2], p[1]), std::max(e[3], p[1])};
+      return e;
+    };
+    const auto ea = extent(r.overlaps[0].uvA), eb = extent(r.overlaps[0].stB);
+    // Within 2 tol in 3D: a piece's parameter speed is at least its width in S's parameters
+    // (|S_u|, |S_v| >= 1 for a height field over the unit square).
+    const double tol2 = 2 * o.tolerance;
+    EXPECT_NEAR(ea[0], c0 / a1, tol2 / a1);
+    EXPECT_NEAR(ea[1], 1.0, tol2 / a1);
+    EXPECT_NEAR(ea[2], d0 / b1, tol2 / b1);
+    EXPECT_NEAR(ea[3], 1.0, tol2 / b1);
+    EXPECT_NEAR(eb[0], 0.0, tol2 / (1 - c0));
+    EXPECT_NEAR(eb[1], (a1 - c0) / (1 - c0), tol2 / (1 - c0));
+    EXPECT_NEAR(eb[2], 0.0, tol2 / (1 - d0));
+    EXPECT_NEAR(eb[3], (b1 - d0) / (1 - d0), tol2 / (1 - d0));
+  }
+}
+
 }  // namespace
 }  // namespace zonotrace
