@@ -8,6 +8,9 @@
 #include <thread>
 
 #include <BRepBuilderAPI_MakeFace.hxx>
+#include <BRepPrimAPI_MakeTorus.hxx>
+#include <gp_Ax3.hxx>
+#include <gp_Pln.hxx>
 #include <BRep_Builder.hxx>
 #include <Geom_OffsetSurface.hxx>
 #include <Geom_Plane.hxx>
@@ -255,6 +258,55 @@ TEST(BatchJob, OverlapsOfCoincidentFacesAreKept) {
   }
   EXPECT_NEAR(areaB, 5.0, 1e-9);
   EXPECT_NEAR(area, 5.0, 1e-9);
+}
+
+// A torus (R = 3, r = 1) cut by a bitangent plane through its centre (tilted by asin(r/R) about
+// the y axis) is two Villarceau circles of radius R, centred at (0, ±r, 0), crossing where the
+// plane touches the torus — on its seam (u = 0) and at u = π. The face pair must come out as the
+// four arcs between those two points, each ending `branch` at both ends (also the ones on the
+// seam, which is a trim edge of the face), 4πR long in all, every vertex on both surfaces.
+TEST(BatchJob, TorusCutByABitangentPlaneIsFourArcsBetweenTwoBranchPoints) {
+  const double R = 3, r = 1, th = std::asin(r / R);
+  const auto torus = scratch("torus.step").string(), plane = scratch("bitangent.step").string();
+  {
+    STEPControl_Writer w;
+    w.Transfer(BRepPrimAPI_MakeTorus(R, r).Shape(), STEPControl_AsIs);
+    w.Write(torus.c_str());
+  }
+  const gp_Dir n(-std::sin(th), 0, std::cos(th));
+  {
+    STEPControl_Writer w;
+    w.Transfer(BRepBuilderAPI_MakeFace(gp_Pln(gp_Ax3(gp_Pnt(0, 0, 0), n, gp_Dir(std::cos(th), 0, std::sin(th)))), -5, 5, -5, 5).Shape(),
+               STEPControl_AsIs);
+    w.Write(plane.c_str());
+  }
+  const auto out = scratch("torus.jsonl").string();
+  ASSERT_EQ(runCli("batch " + torus + " " + plane + " --progress none -o " + out, "torus").status, 0);
+  const auto recs = batch::readRecords(out);
+  ASSERT_EQ(recs.size(), 1u);
+  const batch::FacePairRecord rec = batch::recordFromJson(recs[0]);
+  EXPECT_EQ(rec.status, "complete") << rec.error;
+  ASSERT_EQ(rec.curves.size(), 4u);
+  const double tol = 1e-6;
+  double length = 0;
+  for (const IntersectionCurve& c : rec.curves) {
+    EXPECT_FALSE(c.closed);
+    ASSERT_EQ(c.ends.size(), 2u);
+    EXPECT_EQ(c.ends[0], "branch");
+    EXPECT_EQ(c.ends[1], "branch");
+    for (std::size_t k = 0; k < c.points.size(); ++k) {
+      const Point3& p = c.points[k];
+      const double onTorus = std::hypot(std::hypot(p[0], p[1]) - R, p[2]) - r;
+      const double onPlane = n.X() * p[0] + n.Y() * p[1] + n.Z() * p[2];
+      EXPECT_LT(std::fabs(onTorus), tol);
+      EXPECT_LT(std::fabs(onPlane), tol);
+      // On one of the two circles: |p − (0, ±r, 0)| = R.
+      EXPECT_LT(std::min(std::fabs(std::hypot(p[0], p[1] - r, p[2]) - R), std::fabs(std::hypot(p[0], p[1] + r, p[2]) - R)), 2 * tol);
+      if (k > 0) length += std::hypot(p[0] - c.points[k - 1][0], p[1] - c.points[k - 1][1], p[2] - c.points[k - 1][2]);
+    }
+  }
+  // Chords are shorter than the arcs by at most what the chord tolerance allows (a few 1e-7 here).
+  EXPECT_NEAR(length, 4 * M_PI * R, 1e-5);
 }
 
 TEST(BatchJob, ProgressJsonIsOneObjectPerLine) {

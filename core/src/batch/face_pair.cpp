@@ -78,6 +78,9 @@ struct Clipper {
   }
 
   std::string endLabel(const IntersectionCurve& c, std::size_t k, const std::string& engineLabel) const {
+    // A branch point stays one where it lies on a trim (a torus cut by a bitangent plane touching
+    // it on the seam: four curves end there, on the seam edge twice each side).
+    if (engineLabel == "branch") return engineLabel;
     if (ca(c.uvA[k]) == model::TrimClass::OnBoundary) return "a:trim";
     if (cb(c.stB[k]) == model::TrimClass::OnBoundary) return "b:trim";
     if (engineLabel.rfind("a:", 0) == 0 || engineLabel.rfind("b:", 0) == 0) {
