@@ -21,6 +21,7 @@
 #include <TopoDS_Compound.hxx>
 
 #include "batch_support.hpp"
+#include "support/polygon_area.hpp"
 #include "zonotrace/model/model.hpp"
 
 using namespace zonotrace;
@@ -237,13 +238,9 @@ TEST(BatchJob, OverlapsOfCoincidentFacesAreKept) {
   // Each region is two outlines, one in each face's parameters (not matched vertex by vertex):
   // each must enclose the coincident area, measured in 3D on its own face.
   const auto polygonArea = [](const model::Model& m, int face, const std::vector<Point2>& poly) {
-    Vec3 twice{0, 0, 0};  // 2 x the vector area of the (planar) polygon
-    for (std::size_t k = 0; k < poly.size(); ++k) {
-      const Vec3 p = m.evaluateFace(face, poly[k][0], poly[k][1]);
-      const Vec3 q = m.evaluateFace(face, poly[(k + 1) % poly.size()][0], poly[(k + 1) % poly.size()][1]);
-      twice = {twice[0] + p[1] * q[2] - p[2] * q[1], twice[1] + p[2] * q[0] - p[0] * q[2], twice[2] + p[0] * q[1] - p[1] * q[0]};
-    }
-    return 0.5 * std::hypot(twice[0], twice[1], twice[2]);
+    std::vector<Vec3> pts;
+    for (const Point2& q : poly) pts.push_back(m.evaluateFace(face, q[0], q[1]));
+    return zonotrace::testing::planarPolygonArea(pts);
   };
   double area = 0, areaB = 0;
   for (const auto& rj : recs) {

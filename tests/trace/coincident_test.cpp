@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "support/polygon_area.hpp"
 #include "zonotrace/patch/case_file.hpp"
 #include "zonotrace/trace/intersect.hpp"
 
@@ -82,13 +83,9 @@ BezierPatch rectPatch(const PlaneRect& r, const std::array<Vec3, 3>& frame, cons
 }
 
 double outlineArea(const BezierPatch& P, const std::vector<Point2>& poly) {
-  Vec3 twice{0, 0, 0};  // 2 x the vector area of the planar polygon
-  for (std::size_t k = 0; k < poly.size(); ++k) {
-    const Vec3 a = P.evaluate(poly[k][0], poly[k][1]);
-    const Vec3 b = P.evaluate(poly[(k + 1) % poly.size()][0], poly[(k + 1) % poly.size()][1]);
-    twice = {twice[0] + a[1] * b[2] - a[2] * b[1], twice[1] + a[2] * b[0] - a[0] * b[2], twice[2] + a[0] * b[1] - a[1] * b[0]};
-  }
-  return 0.5 * std::sqrt(twice[0] * twice[0] + twice[1] * twice[1] + twice[2] * twice[2]);
+  std::vector<Vec3> pts;
+  for (const Point2& q : poly) pts.push_back(P.evaluate(q[0], q[1]));
+  return testing::planarPolygonArea(pts);
 }
 
 TEST(PartlyCoincidentPlanes, BothOutlinesEncloseTheExactOverlap) {

@@ -297,8 +297,11 @@ class Search {
   }
   void narrowCone(Piece& pc, const PatchRef& whole) {
     if (pc.narrowDone) return;
-    ballCone(pc, whole);
-    withNet(pc, whole, [&](const BezierPatch& net) { pc.narrowCone = narrower(pc.ballCone, normalCone(net, ConeMethod::Pairwise)); });
+    withNet(pc, whole, [&](const BezierPatch& net) {  // one net for both cones
+      if (!pc.ballDone) pc.ballCone = normalCone(net, ConeMethod::Ball);
+      pc.ballDone = true;
+      pc.narrowCone = narrower(pc.ballCone, normalCone(net, ConeMethod::Pairwise));
+    });
     pc.narrowDone = true;
   }
 
