@@ -13,6 +13,7 @@ option(ZT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OF
 option(ZT_BUILD_TESTS "Build the test suite" ON)
 option(ZT_BUILD_BENCH "Build the benchmarks" ON)
 option(ZT_BUILD_SERVER "Build the gRPC server zonotrace-server" ON)
+option(ZT_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; see fuzz/README.md)" OFF)
 
 # Project-wide warning set; applied to our targets only (not to dependencies).
 add_library(zt_warnings INTERFACE)
@@ -20,6 +21,18 @@ target_compile_options(zt_warnings INTERFACE -Wall -Wextra -Wpedantic)
 if(ZT_SANITIZE)
   target_compile_options(zt_warnings INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(zt_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+if(ZT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ZT_FUZZ needs clang++ (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ (scripts/fuzz does this)")
+  endif()
+  # Every library of this build dir gets coverage counters and the sanitizers, so the fuzzer sees
+  # into the readers; the targets themselves link libFuzzer (fuzz/CMakeLists.txt). System libraries
+  # (OCCT, OpenMesh, OpenSubdiv, gRPC) stay uninstrumented.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 enable_testing()
@@ -67,6 +80,9 @@ add_subdirectory(tools)
 if(ZT_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/CMakeLists.txt)
   add_subdirectory(proto)
   add_subdirectory(server)
+endif()
+if(ZT_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(ZT_BUILD_TESTS)
   add_subdirectory(tests)

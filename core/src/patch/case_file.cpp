@@ -1,6 +1,7 @@
 #include "zonotrace/patch/case_file.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -33,6 +34,27 @@ int degreeValue(const json& j, const std::string& field) {
   if (d < 1 || d > kMaxDegree)
     throw PatchError(field + ": degree must be in 1.." + std::to_string(kMaxDegree) + ", got " + std::to_string(d));
   return static_cast<int>(d);
+}
+
+/// An optional string field (absent or null: empty). json::value() would throw json::type_error
+/// for a number, which is no PatchError (fuzz finding, tests/data/fuzz/case_json/name-number.json).
+std::string optionalString(const json& j, const char* key) {
+  const auto it = j.find(key);
+  if (it == j.end() || it->is_null()) return {};
+  if (!it->is_string()) throw PatchError(std::string(key) + ": expected a string");
+  return it->get<std::string>();
+}
+
+/// An optional count of the expectation (absent or null: 0). json::value("closed_loops", 0) threw
+/// json::type_error for a string and converted 1e300 to int (undefined behaviour): fuzz findings.
+int optionalCount(const json& e, const char* key) {
+  const auto it = e.find(key);
+  if (it == e.end() || it->is_null()) return 0;
+  const std::string field = std::string("expect.") + key;
+  if (!it->is_number_integer() && !it->is_number_unsigned()) throw PatchError(field + ": expected a non-negative integer");
+  if (it->is_number_unsigned() ? it->get<std::uint64_t>() > 1'000'000'000u : (it->get<std::int64_t>() < 0 || it->get<std::int64_t>() > 1'000'000'000))
+    throw PatchError(field + ": expected a non-negative integer up to 1e9");
+  return static_cast<int>(it->get<std::int64_t>());
 }
 
 json parseFile(const std::string& path) {
@@ -87,21 +109,25 @@ json patchToJson(const BezierPatch& patch) {
 IntersectionCase caseFromJson(const json& j) {
   if (!j.is_object()) throw PatchError("case: expected a JSON object");
   IntersectionCase c;
-  c.name = j.value("name", std::string{});
-  c.description = j.value("description", std::string{});
+  c.name = optionalString(j, "name");
+  c.description = optionalString(j, "description");
   if (auto it = j.find("tolerance"); it != j.end() && !it->is_null()) {
     c.tolerance = finiteNumber(*it, "tolerance");
     if (!(c.tolerance > 0)) throw PatchError("tolerance: must be > 0");
   }
   c.a = patchFromJson(requireField(j, "a", "case"), "a");
   c.b = patchFromJson(requireField(j, "b", "case"), "b");
-  if (auto it = j.find("expect"); it != j.end() && it->is_object()) {
+  if (auto it = j.find("expect"); it != j.end() && !it->is_null()) {
+    if (!it->is_object()) throw PatchError("expect: expected a JSON object");
     CaseExpectation e;
-    e.closedLoops = it->value("closed_loops", 0);
-    e.openCurves = it->value("open_curves", 0);
-    e.isolatedPoints = it->value("isolated_points", 0);
-    e.overlap = it->value("overlap", false);
-    if (auto l = it->find("length"); l != it->end() && l->is_number()) e.length = l->get<double>();
+    e.closedLoops = optionalCount(*it, "closed_loops");
+    e.openCurves = optionalCount(*it, "open_curves");
+    e.isolatedPoints = optionalCount(*it, "isolated_points");
+    if (auto o = it->find("overlap"); o != it->end() && !o->is_null()) {
+      if (!o->is_boolean()) throw PatchError("expect.overlap: expected true or false");
+      e.overlap = o->get<bool>();
+    }
+    if (auto l = it->find("length"); l != it->end() && !l->is_null()) e.length = finiteNumber(*l, "expect.length");
     c.expect = e;
   }
   return c;

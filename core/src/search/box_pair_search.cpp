@@ -90,7 +90,7 @@ struct Piece {
 
 class Search {
  public:
-  Search(const BezierPatch& a, const BezierPatch& b, const SearchOptions& o) : A_(a), B_(b), opt_(o) {}
+  Search(const BezierPatch& a, const BezierPatch& b, const SearchOptions& o) : A_{a}, B_{b}, opt_(o) {}
 
   SearchResult run(const BoxPair& root) {
     const auto t0 = std::chrono::steady_clock::now();
