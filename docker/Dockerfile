@@ -1,6 +1,10 @@
 # zonotrace-server container image.
 #   docker build -f docker/Dockerfile -t zonotrace-server .
 #   docker run --rm -p 50051:50051 zonotrace-server            # then: grpcurl -plaintext localhost:50051 list
+#   docker run --rm --read-only --cap-drop ALL --security-opt no-new-privileges -p 50051:50051 zonotrace-server
+# Runs as uid/gid 10001 and works on a read-only root file system: the server writes no file (only
+# stdout/stderr), so it needs no writable volume. docker/check-readonly.sh checks both; Kubernetes:
+# docker/k8s/zonotrace-server.yaml.
 # Stage 1 builds only the server on Debian bookworm with the packages of scripts/setup (keep the two
 # lists in step); stage 2 is bookworm-slim with just the shared libraries the binary links, found with
 # ldd + dpkg -S in stage 1, so the runtime list cannot drift from the build.
@@ -30,9 +34,12 @@ COPY --from=build /build/runtime-packages.txt /tmp/runtime-packages.txt
 RUN apt-get update -q \
     && apt-get install -y -q --no-install-recommends $(cat /tmp/runtime-packages.txt) \
     && rm -rf /var/lib/apt/lists/* /tmp/runtime-packages.txt \
-    && useradd --system --uid 10001 --no-create-home --shell /usr/sbin/nologin zonotrace
+    && groupadd --system --gid 10001 zonotrace \
+    && useradd --system --uid 10001 --gid 10001 --no-create-home --home-dir /nonexistent \
+       --shell /usr/sbin/nologin zonotrace
 COPY --from=build /build/zonotrace-server /usr/local/bin/zonotrace-server
-USER zonotrace
+# Numeric, so that Kubernetes' runAsNonRoot can verify it without a runAsUser.
+USER 10001:10001
 EXPOSE 50051
 # A real gRPC health check (grpc.health.v1.Health/Check of zonotrace.v1.Intersector), by the server
 # binary itself in client mode: exit 0 only when SERVING. No grpcurl/Go in the image.
