@@ -46,3 +46,28 @@ add_test(NAME Picture.RenderVtmOfACase
                  ${ZT_CASES_DIR}/steinmetz-cylinders.json ${PROJECT_SOURCE_DIR}/tools/paraview/render_vtm.py
                  ${CMAKE_CURRENT_BINARY_DIR}/picture)
 set_tests_properties(Picture.RenderVtmOfACase PROPERTIES TIMEOUT 120)
+
+# Fuzz findings (tests/data/fuzz/<target>/) through the fuzz targets' own entry points
+# (fuzz/*.cpp with ZT_FUZZ_ENTRY_ONLY: no libFuzzer), in this normal build.
+set(_zt_fuzz_dir ${PROJECT_SOURCE_DIR}/fuzz)
+add_executable(zt_test_fuzz_regression fuzz_regression/fuzz_regression_test.cpp ${_zt_fuzz_dir}/case_json.cpp
+                                       ${_zt_fuzz_dir}/temp_file.cpp)
+target_include_directories(zt_test_fuzz_regression PRIVATE ${_zt_fuzz_dir})
+target_compile_definitions(zt_test_fuzz_regression PRIVATE ZT_FUZZ_ENTRY_ONLY
+                           ZT_FUZZ_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data/fuzz")
+target_link_libraries(zt_test_fuzz_regression PRIVATE zonotrace::core GTest::gtest_main zt_warnings)
+if(TARGET zonotrace_model)
+  target_sources(zt_test_fuzz_regression PRIVATE ${_zt_fuzz_dir}/obj.cpp ${_zt_fuzz_dir}/step.cpp)
+  target_link_libraries(zt_test_fuzz_regression PRIVATE zonotrace::model)
+  target_compile_definitions(zt_test_fuzz_regression PRIVATE ZT_FUZZ_HAVE_MODEL)
+endif()
+if(TARGET zt_proto AND TARGET zonotrace_io)
+  target_sources(zt_test_fuzz_regression PRIVATE ${_zt_fuzz_dir}/request.cpp ${PROJECT_SOURCE_DIR}/server/src/convert.cpp)
+  target_include_directories(zt_test_fuzz_regression PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
+  target_link_libraries(zt_test_fuzz_regression PRIVATE zt_proto zonotrace::io gRPC::grpc++)
+  if(TARGET VTK::CommonMisc)
+    target_link_libraries(zt_test_fuzz_regression PRIVATE VTK::CommonMisc)
+  endif()
+  target_compile_definitions(zt_test_fuzz_regression PRIVATE ZT_FUZZ_HAVE_REQUEST)
+endif()
+gtest_discover_tests(zt_test_fuzz_regression DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

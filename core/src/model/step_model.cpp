@@ -1,9 +1,25 @@
 // STEP → faces (TopExp_Explorer order) → Bézier patches over known sub-rectangles of each face's (u,v).
+// OCCT's reader and transfer run in a forked child (readStepIsolated): a crash or hang of OCCT on
+// a bad file becomes a ModelError, the batch goes on.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <csignal>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <mutex>
 #include <sstream>
+
+#include <BinTools.hxx>
 
 #include <BRepClass_FaceClassifier.hxx>
 #include <BRepTools.hxx>
@@ -116,7 +132,151 @@ Point2 projectToSurface(const Handle(Geom_Surface)& surf, const Vec3& P, double 
   return {u, v};
 }
 
+/// What the reader process hands back: the transferred shape and what the file lost on the way.
+struct StepRead {
+  TopoDS_Shape shape;
+  FileLosses losses;
+};
+
+/// In the child: OCCT's reader and transfer, then the answer as bytes for the pipe:
+/// 'O', facesLost and entitiesFailed (u64 each), a 0/1 "has a shape" byte, the shape (BinTools:
+/// binary, so every double and the face order survive exactly); or 'E' and a ModelError message.
+std::string readAndTransfer(const std::string& path) {
+  try {
+    STEPControl_Reader reader;
+    if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) return "E" + path + ": OpenCASCADE cannot read this STEP file";
+    // What the file declares, before the transfer: its shells' face references (an unresolved
+    // one is read as a null entry) and its face entities; the load failures OpenCASCADE checked.
+    std::size_t missingRefs = 0, faceEntities = 0;
+    FileLosses losses;
+    const Handle(Interface_InterfaceModel) stepModel = reader.Model();
+    for (Standard_Integer i = 1; i <= stepModel->NbEntities(); ++i) {
+      const Handle(Standard_Transient) e = stepModel->Value(i);
+      if (e->IsKind(STANDARD_TYPE(StepShape_Face))) ++faceEntities;
+      if (const auto cfs = Handle(StepShape_ConnectedFaceSet)::DownCast(e); !cfs.IsNull() && !cfs->CfsFaces().IsNull())
+        for (Standard_Integer k = cfs->CfsFaces()->Lower(); k <= cfs->CfsFaces()->Upper(); ++k)
+          missingRefs += cfs->CfsFaces()->Value(k).IsNull() ? 1 : 0;
+    }
+    const Interface_CheckIterator checks = reader.WS()->ModelCheckList();
+    for (checks.Start(); checks.More(); checks.Next()) losses.entitiesFailed += checks.Value()->HasFailed() ? 1 : 0;
+    reader.TransferRoots();
+    const TopoDS_Shape shape = reader.OneShape();
+    TopTools_IndexedMapOfShape transferred;
+    if (!shape.IsNull()) TopExp::MapShapes(shape, TopAbs_FACE, transferred);
+    const auto got = static_cast<std::size_t>(transferred.Extent());
+    losses.facesLost = missingRefs + (faceEntities > got ? faceEntities - got : 0);
+    std::ostringstream os(std::ios::binary);
+    const std::uint64_t counts[2] = {losses.facesLost, losses.entitiesFailed};
+    os.put('O');
+    os.write(reinterpret_cast<const char*>(counts), sizeof counts);
+    os.put(shape.IsNull() ? 0 : 1);
+    if (!shape.IsNull()) BinTools::Write(shape, os);
+    return std::move(os).str();
+  } catch (const Standard_Failure& f) {
+    return "E" + path + ": OpenCASCADE failed reading the STEP file (" + occtMessage(f) + ")";
+  } catch (const std::exception& e) {
+    return "E" + path + ": reading the STEP file failed (" + e.what() + ")";
+  }
+}
+
+double stepTimeLimit() {
+  const char* env = std::getenv("ZT_STEP_TIMEOUT");
+  char* end = nullptr;
+  const double t = env ? std::strtod(env, &end) : 0;
+  return env && end != env && t > 0 && std::isfinite(t) ? t : 600.0;
+}
+
+/// OCCT's reader in a child process: the parent only parses the bytes the child sends back, so a
+/// crash, abort or hang inside OCCT on a bad file is a ModelError naming the file, never the end
+/// of the batch. Assumes what the batch guarantees: models are loaded before its worker threads
+/// start (a fork copies only the calling thread; a lock another thread held would stay held in
+/// the child), and glibc's malloc, which stays usable in a forked child.
+StepRead readStepIsolated(const std::string& path) {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0)
+    throw ModelError(path + ": cannot start the STEP reader process (pipe: " + std::strerror(errno) + ")");
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int err = errno;
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw ModelError(path + ": cannot start the STEP reader process (fork: " + std::strerror(err) + ")");
+  }
+  if (pid == 0) {  // the child: never returns into the caller's stack, never runs atexit handlers
+    ::close(fds[0]);
+    // A crash is a crash: no inherited handler (a sanitizer's, libFuzzer's) survives into the child.
+    for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
+    if (detail::stepReaderChildHook != nullptr) detail::stepReaderChildHook();
+    const std::string answer = readAndTransfer(path);
+    for (std::size_t done = 0; done < answer.size();) {
+      const ssize_t n = ::write(fds[1], answer.data() + done, answer.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) ::_exit(3);
+      done += static_cast<std::size_t>(n);
+    }
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  const double limit = stepTimeLimit();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit);
+  std::string bytes;
+  bool timedOut = false;
+  for (;;) {  // read until EOF (the child exited or died) or the deadline
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      timedOut = true;
+      break;
+    }
+    pollfd pfd{fds[0], POLLIN, 0};
+    const int r = ::poll(&pfd, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
+    if (r < 0 && errno != EINTR) break;
+    if (r <= 0) continue;
+    char buf[1 << 16];
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    bytes.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  if (timedOut) ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (timedOut)
+    throw ModelError(path + ": OpenCASCADE's STEP reader did not finish within " + std::to_string(static_cast<long long>(limit)) +
+                     " s (ZT_STEP_TIMEOUT); its process was killed");
+  if (WIFSIGNALED(status)) {
+    const char* name = ::strsignal(WTERMSIG(status));
+    throw ModelError(path + ": OpenCASCADE's STEP reader crashed on this file (signal " + std::to_string(WTERMSIG(status)) +
+                     (name ? std::string(", ") + name : std::string()) + ")");
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || bytes.empty())
+    throw ModelError(path + ": OpenCASCADE's STEP reader process failed (exit status " +
+                     std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+  if (bytes[0] == 'E') throw ModelError(bytes.substr(1));
+  StepRead out;
+  std::uint64_t counts[2] = {0, 0};
+  if (bytes[0] != 'O' || bytes.size() < 2 + sizeof counts)
+    throw ModelError(path + ": the STEP reader process sent an unreadable answer");
+  std::memcpy(counts, bytes.data() + 1, sizeof counts);
+  out.losses.facesLost = static_cast<std::size_t>(counts[0]);
+  out.losses.entitiesFailed = static_cast<std::size_t>(counts[1]);
+  if (bytes[1 + sizeof counts] == 1) {
+    try {
+      std::istringstream is(bytes.substr(2 + sizeof counts), std::ios::binary);
+      BinTools::Read(out.shape, is);
+    } catch (const Standard_Failure& f) {
+      throw ModelError(path + ": the shape from the STEP reader process does not read back (" + occtMessage(f) + ")");
+    }
+  }
+  return out;
+}
+
 }  // namespace
+
+namespace detail {
+void (*stepReaderChildHook)() = nullptr;
+}
 
 void ModelBuilder::loadStep(Model& m, const std::string& path) {
   silenceOcct();
@@ -132,32 +292,9 @@ void ModelBuilder::loadStep(Model& m, const std::string& path) {
       throw ModelError(path + ": truncated STEP file (no END-ISO-10303-21; at the end)");
   }
   Model::Impl& I = impl(m);
-  try {
-    STEPControl_Reader reader;
-    if (reader.ReadFile(path.c_str()) != IFSelect_RetDone)
-      throw ModelError(path + ": OpenCASCADE cannot read this STEP file");
-    // What the file declares, before the transfer: its shells' face references (an unresolved
-    // one is read as a null entry) and its face entities; the load failures OpenCASCADE checked.
-    std::size_t missingRefs = 0, faceEntities = 0;
-    const Handle(Interface_InterfaceModel) stepModel = reader.Model();
-    for (Standard_Integer i = 1; i <= stepModel->NbEntities(); ++i) {
-      const Handle(Standard_Transient) e = stepModel->Value(i);
-      if (e->IsKind(STANDARD_TYPE(StepShape_Face))) ++faceEntities;
-      if (const auto cfs = Handle(StepShape_ConnectedFaceSet)::DownCast(e); !cfs.IsNull() && !cfs->CfsFaces().IsNull())
-        for (Standard_Integer k = cfs->CfsFaces()->Lower(); k <= cfs->CfsFaces()->Upper(); ++k)
-          missingRefs += cfs->CfsFaces()->Value(k).IsNull() ? 1 : 0;
-    }
-    const Interface_CheckIterator checks = reader.WS()->ModelCheckList();
-    for (checks.Start(); checks.More(); checks.Next()) ModelBuilder::losses(m).entitiesFailed += checks.Value()->HasFailed() ? 1 : 0;
-    reader.TransferRoots();
-    I.shape = reader.OneShape();
-    TopTools_IndexedMapOfShape transferred;
-    if (!I.shape.IsNull()) TopExp::MapShapes(I.shape, TopAbs_FACE, transferred);
-    const auto got = static_cast<std::size_t>(transferred.Extent());
-    ModelBuilder::losses(m).facesLost = missingRefs + (faceEntities > got ? faceEntities - got : 0);
-  } catch (const Standard_Failure& f) {
-    throw ModelError(path + ": OpenCASCADE failed reading the STEP file (" + occtMessage(f) + ")");
-  }
+  const StepRead read = readStepIsolated(path);
+  I.shape = read.shape;
+  ModelBuilder::losses(m) = read.losses;
   if (I.shape.IsNull()) throw ModelError(path + ": the STEP file has no shape");
 
   TopTools_DataMapOfShapeInteger faceNumber;

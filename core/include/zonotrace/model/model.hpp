@@ -26,6 +26,13 @@
 // - tessellateFace(face, deflection) triangulates a STEP face for display (trims included).
 // - Loading errors (missing file, not STEP/OBJ/OFF, unreadable, no faces) throw ModelError
 //   with one clear sentence naming the file.
+// - STEP files are read by OCCT in a forked child process, which sends the transferred shape
+//   back (BinTools) with the loss counts: a crash, abort or hang of OCCT's reader on a bad file
+//   is a ModelError naming the file and the signal (or the time limit, ZT_STEP_TIMEOUT seconds,
+//   default 600, after which the child is killed), and the caller survives. Assumptions: models
+//   are loaded before the caller starts other threads (fork copies only the calling thread, so a
+//   lock held elsewhere would stay held in the child; the batch loads them first), and glibc's
+//   malloc, which is fork-safe.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -140,5 +147,11 @@ class Model {
 /// The reference engine: OpenCASCADE's GeomInt_IntSS on the two patches as Geom_BezierSurface
 /// (not certified; for cross-checks and while the certified engine is unavailable).
 IntersectionResult occtIntersect(const BezierPatch& a, const BezierPatch& b, double tolerance);
+
+namespace detail {
+/// Tests only: when set, called in the STEP reader's child process before it reads (to simulate
+/// OCCT crashing or hanging there). Never set in the product.
+extern void (*stepReaderChildHook)();
+}  // namespace detail
 
 }  // namespace zonotrace::model
