@@ -2,9 +2,9 @@
 # gRPC stays in this folder (and proto/): the core builds and tests without it.
 
 # The service without main(), shared by the executable and its tests.
-add_library(zt_server_lib STATIC src/convert.cpp src/service.cpp)
+add_library(zt_server_lib STATIC src/convert.cpp src/log.cpp src/security.cpp src/service.cpp)
 target_include_directories(zt_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(zt_server_lib PUBLIC zt_proto zonotrace::core zonotrace::io gRPC::grpc++ Threads::Threads
+target_link_libraries(zt_server_lib PUBLIC zt_proto zonotrace::core zonotrace::io gRPC::grpc++ nlohmann_json::nlohmann_json Threads::Threads
                                     PRIVATE zt_warnings)
 # zonotrace::io uses vtkErrorCode (libvtkCommonMisc), which the top level does not list in VTK's
 # COMPONENTS; without it the link fails with "DSO missing from command line". Harmless once io links it.

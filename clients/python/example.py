@@ -68,6 +68,22 @@ def bad_request_fields(error: grpc.RpcError):
                     yield from (v.field for v in bad.field_violations)
 
 
+def open_channel(args, options):
+    """A plaintext channel, or a TLS one (server verified with --tls-ca; client certificate if given)."""
+    if not args.tls_ca:
+        return grpc.insecure_channel(args.server, options=options)
+
+    def read(path):
+        with open(path, "rb") as f:
+            return f.read()
+
+    credentials = grpc.ssl_channel_credentials(
+        root_certificates=read(args.tls_ca),
+        private_key=read(args.tls_key) if args.tls_key else None,
+        certificate_chain=read(args.tls_cert) if args.tls_cert else None)
+    return grpc.secure_channel(args.server, credentials, options=options)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("case", help="case file (tests/cases/*.json)")
@@ -78,7 +94,13 @@ def main() -> int:
     ap.add_argument("--result-json", help="also save the result (FORMAT.md JSON) here")
     ap.add_argument("--check-health", action="store_true", help="print the health status first")
     ap.add_argument("--timeout", type=float, default=60.0, help="deadline in seconds")
+    ap.add_argument("--tls-ca", help="PEM CA certificate(s) to verify a TLS server (turns TLS on)")
+    ap.add_argument("--tls-cert", help="PEM client certificate, for a server with --tls-client-ca (mutual TLS)")
+    ap.add_argument("--tls-key", help="PEM private key of --tls-cert")
+    ap.add_argument("--token-file", help="file holding the server's bearer token (--auth-token-file)")
     args = ap.parse_args()
+    if bool(args.tls_cert) != bool(args.tls_key) or (args.tls_cert and not args.tls_ca):
+        ap.error("--tls-cert and --tls-key go together, and need --tls-ca")
 
     with open(args.case) as f:
         case = json.load(f)
@@ -87,13 +109,17 @@ def main() -> int:
         options=pb.IntersectOptions(tolerance=case.get("tolerance", 0.0), formats=[FORMATS[args.format]],
                                     with_surfaces=args.surfaces))
     options = [("grpc.max_receive_message_length", -1), ("grpc.max_send_message_length", -1)]
-    with grpc.insecure_channel(args.server, options=options) as channel:
+    metadata = []
+    if args.token_file:
+        with open(args.token_file) as f:
+            metadata.append(("authorization", "Bearer " + f.read().strip()))
+    with open_channel(args, options) as channel:
         if args.check_health:
             h = health_pb2_grpc.HealthStub(channel).Check(
                 health_pb2.HealthCheckRequest(service="zonotrace.v1.Intersector"), timeout=10)
             print("health:", health_pb2.HealthCheckResponse.ServingStatus.Name(h.status))
         try:
-            response = pb_grpc.IntersectorStub(channel).Intersect(request, timeout=args.timeout)
+            response = pb_grpc.IntersectorStub(channel).Intersect(request, timeout=args.timeout, metadata=metadata)
         except grpc.RpcError as e:
             print(f"error: {e.code().name}: {e.details()}", file=sys.stderr)
             for field in bad_request_fields(e):

@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
+#include <grpc/support/log.h>
 #include <grpcpp/health_check_service_interface.h>
 
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -45,6 +46,21 @@ int healthCheck(const std::string& address) {
   const std::string name = grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status());
   std::printf("%s\n", name.c_str());
   return resp.status() == grpc::health::v1::HealthCheckResponse::SERVING ? 0 : 1;
+}
+
+/// gRPC core's own messages (e.g. a failed TLS handshake) go through our log, so that with
+/// --log-format json every stderr line is still one JSON object.
+std::atomic<zonotrace::server::Log*> grpcLogTarget{nullptr};
+void grpcLog(gpr_log_func_args* args) {
+  zonotrace::server::Log* log = grpcLogTarget.load();
+  if (!log) {  // after the service (and its log) are gone
+    std::fprintf(stderr, "zonotrace-server: grpc: %s\n", args->message ? args->message : "");
+    return;
+  }
+  const char* level = args->severity == GPR_LOG_SEVERITY_ERROR ? "error"
+                      : args->severity == GPR_LOG_SEVERITY_INFO ? "info" : "debug";
+  log->event(level, "grpc", std::string("grpc: ") + (args->message ? args->message : ""),
+                       {{"file", args->file ? args->file : ""}, {"line", args->line}});
 }
 
 }  // namespace
@@ -98,57 +114,122 @@ int main(int argc, char** argv) {
                  "seconds in-flight requests may take to finish after SIGTERM/SIGINT before they are cancelled")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  zonotrace::server::TlsFiles tls;
+  app.add_option("--tls-cert", tls.certFile, "PEM certificate chain: serve TLS only (needs --tls-key)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--tls-key", tls.keyFile, "PEM private key of --tls-cert")->check(CLI::ExistingFile);
+  app.add_option("--tls-client-ca", tls.clientCaFile,
+                 "PEM CA certificates: require a client certificate signed by one of them (mutual TLS)")
+      ->check(CLI::ExistingFile);
+  std::string tokenFile;
+  app.add_option("--auth-token-file", tokenFile,
+                 "file holding a bearer token: every Intersector call must send 'authorization: Bearer <token>'")
+      ->check(CLI::ExistingFile);
+  std::string healthListen;
+  app.add_option("--health-listen", healthListen,
+                 "extra plaintext address:port serving only grpc.health.v1 (for probes that cannot speak TLS)");
+  std::string logFormat = "text";
+  app.add_option("--log-format", logFormat, "stderr log: one text line or one JSON object per event")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"text", "json"}));
   std::string healthAddress;
   app.add_option("--health-check", healthAddress,
                  "client mode: check the health of the server at this address and exit 0 if SERVING (for HEALTHCHECK)");
   CLI11_PARSE(app, argc, argv);
   if (!healthAddress.empty()) return healthCheck(healthAddress);
   config.limits.maxMessageBytes = maxMessageBytes;
+  config.logFormat = logFormat == "json" ? zonotrace::server::LogFormat::Json : zonotrace::server::LogFormat::Text;
   if (config.limits.defaultWorkBudget > config.limits.maxWorkBudget) {
     std::cerr << "zonotrace-server: --default-budget must not exceed --max-budget\n";
     return 2;
   }
+  std::shared_ptr<grpc::ServerCredentials> credentials;
+  try {
+    credentials = zonotrace::server::serverCredentials(tls);
+    if (!tokenFile.empty()) config.token = zonotrace::server::BearerToken::fromFile(tokenFile);
+  } catch (const zonotrace::server::SecurityError& e) {
+    std::cerr << "zonotrace-server: " << e.what() << "\n";
+    return 2;
+  }
 
   zonotrace::server::IntersectorService service(config);
+  zonotrace::server::Log& log = service.log();
+  grpcLogTarget = &log;
+  gpr_set_log_function(grpcLog);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(listen, credentials, &port);
   builder.RegisterService(&service);
   builder.SetMaxReceiveMessageSize(static_cast<int>(maxMessageBytes));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
-    std::cerr << "zonotrace-server: cannot listen on " << listen << "\n";
+    log.event("error", "listen_failed", "cannot listen on " + listen, {{"address", listen}});
     return 1;
   }
-  grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
-  health->SetServingStatus("zonotrace.v1.Intersector", true);
-  health->SetServingStatus(true);
+  // The probe port: its own server, so it carries the default health service and nothing else.
+  std::unique_ptr<grpc::Server> healthServer;
+  int healthPort = 0;
+  if (!healthListen.empty()) {
+    grpc::ServerBuilder hb;
+    hb.AddListeningPort(healthListen, grpc::InsecureServerCredentials(), &healthPort);
+    healthServer = hb.BuildAndStart();
+    if (!healthServer || healthPort == 0) {
+      log.event("error", "listen_failed", "cannot listen on " + healthListen + " (--health-listen)",
+                {{"address", healthListen}});
+      server->Shutdown();
+      return 1;
+    }
+  }
+  auto setServing = [&](bool serving) {
+    for (grpc::Server* s : {server.get(), healthServer.get()}) {
+      if (!s) continue;
+      s->GetHealthCheckService()->SetServingStatus("zonotrace.v1.Intersector", serving);
+      s->GetHealthCheckService()->SetServingStatus(serving);
+    }
+  };
+  setServing(true);
 
   const std::string bound = withPort(listen, port);
   std::printf("zonotrace-server: listening on %s\n", bound.c_str());
+  if (healthServer) std::printf("zonotrace-server: health on %s\n", withPort(healthListen, healthPort).c_str());
   std::fflush(stdout);
-  std::fprintf(stderr,
-               "zonotrace-server %s: listening on %s, threads=%d, max-queue=%zu, max-message-bytes=%llu, "
-               "max-degree=%d, default-budget=%llu, max-budget=%llu\n",
-               ZT_VERSION, bound.c_str(), config.threads, config.maxQueue,
-               static_cast<unsigned long long>(maxMessageBytes), config.limits.maxDegree,
-               static_cast<unsigned long long>(config.limits.defaultWorkBudget),
-               static_cast<unsigned long long>(config.limits.maxWorkBudget));
+  const char* security = !tls.enabled() ? "plaintext" : tls.clientCaFile.empty() ? "tls" : "mutual-tls";
+  char summary[512];
+  std::snprintf(summary, sizeof summary,
+                "%s: listening on %s (%s%s), threads=%d, max-queue=%zu, max-message-bytes=%llu, max-degree=%d, "
+                "default-budget=%llu, max-budget=%llu",
+                ZT_VERSION, bound.c_str(), security, config.token.required() ? ", bearer token" : "", config.threads,
+                config.maxQueue, static_cast<unsigned long long>(maxMessageBytes), config.limits.maxDegree,
+                static_cast<unsigned long long>(config.limits.defaultWorkBudget),
+                static_cast<unsigned long long>(config.limits.maxWorkBudget));
+  log.event("info", "listening", summary,
+            {{"version", ZT_VERSION}, {"address", bound}, {"security", security},
+             {"bearer_token", config.token.required()},
+             {"health_address", healthServer ? withPort(healthListen, healthPort) : std::string()},
+             {"threads", config.threads}, {"max_queue", config.maxQueue}, {"max_message_bytes", maxMessageBytes},
+             {"max_degree", config.limits.maxDegree}, {"default_budget", config.limits.defaultWorkBudget},
+             {"max_budget", config.limits.maxWorkBudget}});
+  if (config.token.required() && !tls.enabled())
+    log.event("warning", "token_in_clear",
+              "a bearer token over plaintext crosses the network readable by anyone on the path; use --tls-cert/--tls-key");
 
   std::atomic<bool> stopped{false};
   std::thread signalThread([&] {
     int sig = 0;
     sigwait(&signals, &sig);
-    std::fprintf(stderr, "zonotrace-server: %s: shutting down (in-flight requests get %.1f s; a second signal "
-                 "cancels them now)\n", sig == SIGTERM ? "SIGTERM" : "SIGINT", shutdownGrace);
-    health->SetServingStatus(false);
+    char msg[160];
+    std::snprintf(msg, sizeof msg, "%s: shutting down (in-flight requests get %.1f s; a second signal cancels them now)",
+                  sig == SIGTERM ? "SIGTERM" : "SIGINT", shutdownGrace);
+    log.event("info", "shutdown", msg, {{"signal", sig == SIGTERM ? "SIGTERM" : "SIGINT"}, {"grace_s", shutdownGrace}});
+    setServing(false);
     // Refuses new calls at once; in-flight ones may finish until the deadline, then they are cancelled
     // (their tokens fire through OnCancel, so the engine stops within milliseconds).
     std::thread shutdownThread([&] {
       server->Shutdown(std::chrono::system_clock::now() +
                        std::chrono::milliseconds(static_cast<long long>(shutdownGrace * 1000)));
+      if (healthServer) healthServer->Shutdown(std::chrono::system_clock::now());
       stopped = true;
     });
     // A second SIGTERM/SIGINT during the grace period ends it: every request is cancelled now.
@@ -156,7 +237,7 @@ int main(int argc, char** argv) {
     bool cancelled = false;
     while (!stopped) {
       if (sigtimedwait(&signals, nullptr, &poll) > 0 && !cancelled) {
-        std::fprintf(stderr, "zonotrace-server: second signal: cancelling in-flight requests now\n");
+        log.event("warning", "cancel_in_flight", "second signal: cancelling in-flight requests now");
         service.cancelInFlight();
         cancelled = true;
       }
@@ -167,6 +248,8 @@ int main(int argc, char** argv) {
   signalThread.join();
   service.shutdown();  // runs what is still queued (cancelled calls return at once), joins the workers
   server.reset();
-  std::fprintf(stderr, "zonotrace-server: stopped\n");
+  healthServer.reset();
+  log.event("info", "stopped", "stopped");
+  grpcLogTarget = nullptr;
   return 0;
 }

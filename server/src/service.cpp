@@ -2,7 +2,6 @@
 
 #include <cinttypes>
 #include <cstdio>
-#include <ctime>
 #include <exception>
 #include <memory>
 #include <new>
@@ -143,11 +142,6 @@ const char* codeName(grpc::StatusCode c) {
     case grpc::StatusCode::UNAUTHENTICATED: return "UNAUTHENTICATED";
     default: return "?";
   }
-}
-
-std::string degrees(const v1::IntersectRequest& r) {
-  return std::to_string(r.a().degree_u()) + "x" + std::to_string(r.a().degree_v()) + "/" +
-         std::to_string(r.b().degree_u()) + "x" + std::to_string(r.b().degree_v());
 }
 
 const grpc::Status kBusy(grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -347,12 +341,27 @@ class StreamCall final : public grpc::ServerBidiReactor<v1::IntersectRequest, v1
   std::unique_ptr<v1::IntersectResponse> writing_;
 };
 
+/// A stream refused before it started (no token): finishes at once, reads nothing.
+class RefusedStream final : public grpc::ServerBidiReactor<v1::IntersectRequest, v1::IntersectResponse> {
+ public:
+  explicit RefusedStream(const grpc::Status& status) { Finish(status); }
+  void OnDone() override { delete this; }
+};
+
 }  // namespace
 
 // ---------------------------------------------------------------- IntersectorService
 
 IntersectorService::IntersectorService(const ServerConfig& config)
-    : config_(config), pool_(config.threads, config.maxQueue) {}
+    : config_(config), log_(config.logFormat), pool_(config.threads, config.maxQueue) {}
+
+grpc::Status IntersectorService::authorize(const char* method, grpc::CallbackServerContext* context) {
+  if (config_.token.accepts(*context)) return grpc::Status::OK;
+  grpc::Status refused(grpc::StatusCode::UNAUTHENTICATED,
+                       "missing or wrong bearer token: send the metadata 'authorization: Bearer <token>'");
+  logRequest(method, "-", context->peer(), v1::IntersectRequest{}, 0, refused, nullptr, 0);
+  return refused;
+}
 
 IntersectorService::~IntersectorService() { shutdown(); }
 
@@ -371,17 +380,28 @@ std::string IntersectorService::makeId() { return "srv-" + std::to_string(nextId
 grpc::ServerUnaryReactor* IntersectorService::Intersect(grpc::CallbackServerContext* context,
                                                         const v1::IntersectRequest* request,
                                                         v1::IntersectResponse* response) {
+  if (grpc::Status st = authorize("Intersect", context); !st.ok()) {
+    auto* reactor = context->DefaultReactor();
+    reactor->Finish(st);
+    return reactor;
+  }
   return new UnaryCall(*this, context, request, response);
 }
 
 grpc::ServerBidiReactor<v1::IntersectRequest, v1::IntersectResponse>* IntersectorService::IntersectStream(
     grpc::CallbackServerContext* context) {
+  if (grpc::Status st = authorize("IntersectStream", context); !st.ok()) return new RefusedStream(st);
   return new StreamCall(*this, context);
 }
 
 grpc::ServerUnaryReactor* IntersectorService::GetInfo(grpc::CallbackServerContext* context,
                                                       const v1::GetInfoRequest* /*request*/,
                                                       v1::GetInfoResponse* response) {
+  if (grpc::Status st = authorize("GetInfo", context); !st.ok()) {
+    auto* reactor = context->DefaultReactor();
+    reactor->Finish(st);
+    return reactor;
+  }
   response->set_version(ZT_VERSION);
   response->set_max_degree(static_cast<std::uint32_t>(config_.limits.maxDegree));
   response->set_max_message_bytes(config_.limits.maxMessageBytes);
@@ -481,32 +501,25 @@ void IntersectorService::logRequest(const char* method, const std::string& id, c
                                     const v1::IntersectRequest& request, std::size_t responseBytes, const grpc::Status& status,
                                     const v1::IntersectResponse* response, double ms, double queueMs) {
   served_.fetch_add(1);
-  const auto now = std::chrono::system_clock::now();
-  const std::time_t secs = std::chrono::system_clock::to_time_t(now);
-  const auto millis =
-      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
-  std::tm tm{};
-  gmtime_r(&secs, &tm);
-  char ts[32];
-  std::strftime(ts, sizeof ts, "%Y-%m-%dT%H:%M:%S", &tm);
-  std::ostringstream line;
-  // The id and the error text come from the client: escaped and bounded (one line each request).
-  line << ts << '.' << (millis < 100 ? (millis < 10 ? "00" : "0") : "") << millis << "Z " << method
-       << " id=" << logSafe(id, 128, true) << " peer=" << logSafe(peer, 128, true) << " deg=" << degrees(request) << " req_bytes=" << request.ByteSizeLong() << " resp_bytes=" << responseBytes
-       << " status=" << codeName(status.error_code());
-  if (response && response->has_result())
-    line << " result=" << response->result().status() << " curves=" << response->result().curves_size();
-  char msbuf[32];
-  std::snprintf(msbuf, sizeof msbuf, " ms=%.2f", ms);
-  line << msbuf;
-  std::snprintf(msbuf, sizeof msbuf, " queue_ms=%.2f", queueMs);
-  line << msbuf;
-  if (!status.ok()) line << " error=\"" << logSafe(status.error_message(), 1024) << '"';
-  line << '\n';
-  const std::string s = line.str();
-  std::lock_guard lock(logMu_);
-  std::fwrite(s.data(), 1, s.size(), stderr);
-  std::fflush(stderr);
+  RequestRecord r;
+  r.method = method;
+  r.id = id;
+  r.peer = peer;
+  r.degree[0] = static_cast<int>(request.a().degree_u());
+  r.degree[1] = static_cast<int>(request.a().degree_v());
+  r.degree[2] = static_cast<int>(request.b().degree_u());
+  r.degree[3] = static_cast<int>(request.b().degree_v());
+  r.requestBytes = request.ByteSizeLong();
+  r.responseBytes = responseBytes;
+  r.status = codeName(status.error_code());
+  if (!status.ok()) r.error = status.error_message();
+  if (response && response->has_result()) {
+    r.result = response->result().status();
+    r.curves = response->result().curves_size();
+  }
+  r.ms = ms;
+  r.queueMs = queueMs;
+  log_.request(r);
 }
 
 }  // namespace zonotrace::server

@@ -28,6 +28,8 @@
 #include <grpcpp/grpcpp.h>
 
 #include "convert.hpp"
+#include "log.hpp"
+#include "security.hpp"
 #include "zonotrace/search/box_pair_search.hpp"
 #include "zonotrace/v1/intersector.grpc.pb.h"
 
@@ -89,6 +91,8 @@ struct ServerConfig {
   Limits limits;
   int threads = 2;
   std::size_t maxQueue = 1024;
+  BearerToken token;                   ///< required on every Intersector call when set (security.hpp)
+  LogFormat logFormat = LogFormat::Text;
 };
 
 class IntersectorService final : public v1::Intersector::CallbackService {
@@ -108,8 +112,8 @@ class IntersectorService final : public v1::Intersector::CallbackService {
   grpc::Status process(grpc::CallbackServerContext* context, const v1::IntersectRequest& request,
                        v1::IntersectResponse* response, CancellationToken& token, std::string* errorField,
                        const std::string& id);
-  /// One log line on stderr: method, id, sizes (degrees, bytes), status, ms (arrival to answer) and
-  /// queue_ms (arrival until a worker took it).
+  /// One log line on stderr (log.hpp): method, id, sizes (degrees, bytes), status, ms (arrival to
+  /// answer) and queue_ms (arrival until a worker took it).
   void logRequest(const char* method, const std::string& id, const std::string& peer,
                   const v1::IntersectRequest& request,
                   std::size_t responseBytes, const grpc::Status& status, const v1::IntersectResponse* response,
@@ -117,7 +121,11 @@ class IntersectorService final : public v1::Intersector::CallbackService {
   /// A fresh id for requests that came without one.
   std::string makeId();
 
+  /// OK, or UNAUTHENTICATED (logged) when the call lacks the configured bearer token.
+  grpc::Status authorize(const char* method, grpc::CallbackServerContext* context);
+
   WorkPool& pool() { return pool_; }
+  Log& log() { return log_; }
   const ServerConfig& config() const { return config_; }
   /// Finishes queued jobs and stops the worker and watchdog threads (after Server::Wait()).
   void shutdown();
@@ -127,6 +135,7 @@ class IntersectorService final : public v1::Intersector::CallbackService {
 
  private:
   ServerConfig config_;
+  Log log_;
   WorkPool pool_;
   Watchdog watchdog_;
   std::mutex logMu_;

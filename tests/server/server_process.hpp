@@ -60,10 +60,16 @@ class ServerProcess {
     posix_spawn_file_actions_destroy(&fa);
     ::close(out[1]);
     if (rc != 0) throw std::runtime_error("cannot start " + std::string(ZT_SERVER_PATH));
-    // Read "zonotrace-server: listening on 127.0.0.1:PORT\n" (10 s at most).
+    // Read "zonotrace-server: listening on 127.0.0.1:PORT\n" (and, with --health-listen, the
+    // "health on" line after it; 10 s at most).
+    const bool healthLine = std::find(args.begin(), args.end(), "--health-listen") != args.end();
+    const auto complete = [&](const std::string& text) {
+      return text.find('\n') != std::string::npos &&
+             (!healthLine || (text.find("health on ") != std::string::npos && text.back() == '\n'));
+    };
     std::string line;
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (line.find('\n') == std::string::npos && std::chrono::steady_clock::now() < until) {
+    while (!complete(line) && std::chrono::steady_clock::now() < until) {
       pollfd p{out[0], POLLIN, 0};
       if (::poll(&p, 1, 100) <= 0) continue;
       char buf[256];
@@ -76,6 +82,7 @@ class ServerProcess {
     if (at == std::string::npos)
       throw std::runtime_error("zonotrace-server did not report its port; output: '" + line + "' log: " + log());
     address_ = line.substr(at + 13, line.find('\n', at) - at - 13);
+    stdout_ = line;
     channel_ = makeChannel(address_);
   }
   ~ServerProcess() {
@@ -97,6 +104,8 @@ class ServerProcess {
   }
 
   const std::string& address() const { return address_; }
+  /// What the server printed on stdout at start ("listening on …", "health on …").
+  const std::string& stdoutText() const { return stdout_; }
   pid_t pid() const { return pid_; }
   std::shared_ptr<grpc::Channel> channel() const { return channel_; }
   std::unique_ptr<v1::Intersector::Stub> stub() const { return v1::Intersector::NewStub(channel_); }
@@ -125,7 +134,7 @@ class ServerProcess {
 
  private:
   pid_t pid_ = -1;
-  std::string address_;
+  std::string address_, stdout_;
   std::string logPath_;
   std::shared_ptr<grpc::Channel> channel_;
 };
@@ -252,6 +261,20 @@ inline std::string findTool(const std::string& name, const char* envVar) {
   auto [rc, out] = runCommand("command -v " + name);
   if (rc == 0 && !out.empty()) return out.substr(0, out.find('\n'));
   return {};
+}
+
+/// The Python of the client venv (clients/python/.venv or $ZT_PYTHON); empty, with a test failure
+/// saying how to create it, when missing.
+inline std::string pythonClientOrFail() {
+  std::string python;
+  if (const char* e = std::getenv("ZT_PYTHON"); e && *e) python = e;
+  else python = std::string(ZT_SOURCE_DIR) + "/clients/python/.venv/bin/python";
+  if (::access(python.c_str(), X_OK) != 0) {
+    ADD_FAILURE() << "no Python venv at " << python << ". Create it with:\n  python3 -m venv clients/python/.venv && "
+                     "clients/python/.venv/bin/pip install -r clients/python/requirements.txt";
+    return {};
+  }
+  return python;
 }
 
 }  // namespace zt_test

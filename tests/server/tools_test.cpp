@@ -145,12 +145,8 @@ TEST(Health, CppStubAnswersServing) {
 // clients/python/example.py on every case: the glTF is saved, and its result (saved as JSON) equals
 // the in-process result vertex for vertex. Needs the venv (see clients/python/README.md).
 TEST(PythonClient, ExampleOnEveryCaseMatchesInProcess) {
-  std::string python;
-  if (const char* e = std::getenv("ZT_PYTHON"); e && *e) python = e;
-  else python = std::string(ZT_SOURCE_DIR) + "/clients/python/.venv/bin/python";
-  ASSERT_EQ(::access(python.c_str(), X_OK), 0)
-      << "no Python venv at " << python << ". Create it with:\n  python3 -m venv clients/python/.venv && "
-         "clients/python/.venv/bin/pip install -r clients/python/requirements.txt";
+  const std::string python = pythonClientOrFail();
+  if (python.empty()) return;
   auto& server = sharedServer();
   const std::string dir = tempFile("pyclient");
   std::filesystem::create_directories(dir);
