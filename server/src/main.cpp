@@ -90,6 +90,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-queue", config.maxQueue, "requests waiting for a worker before RESOURCE_EXHAUSTED")
       ->capture_default_str()
       ->check(CLI::Range(std::size_t{1}, std::size_t{1} << 20));
+  app.add_option("--max-stream-pairs", config.maxStreamPairs,
+                 "pairs one IntersectStream call may carry (the next is refused with RESOURCE_EXHAUSTED)")
+      ->capture_default_str()
+      ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1} << 40));
   app.add_option("--max-message-bytes", maxMessageBytes,
                  "largest request message accepted; larger ones get RESOURCE_EXHAUSTED")
       ->capture_default_str()

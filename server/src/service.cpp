@@ -209,19 +209,24 @@ class StreamCall final : public grpc::ServerBidiReactor<v1::IntersectRequest, v1
     readBuf_.Clear();
     job->id = job->request.request_id().empty() ? service_.makeId() : job->request.request_id();
     job->t0 = std::chrono::steady_clock::now();
+    if (received_ == service_.config().maxStreamPairs) {
+      // One pair past the limit: it gets the error, nothing more is read, and the stream ends with
+      // the same status once the pairs in flight are answered.
+      overLimit_ = grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                                "request_stream: this stream has carried " + std::to_string(received_) +
+                                    " pairs, this server's limit (--max-stream-pairs); open a new stream for more");
+      answerWithErrorLocked(*job, overLimit_, "request_stream");
+      readsDone_ = true;
+      maybeFinishLocked();
+      return;
+    }
+    ++received_;
     ++inflight_;
     jobs_.insert(job.get());
     if (!service_.pool().submit([this, job] { run(job); })) {
       --inflight_;
       jobs_.erase(job.get());
-      auto resp = std::make_unique<v1::IntersectResponse>();
-      resp->set_request_id(job->id);
-      resp->mutable_error()->set_code(static_cast<int>(kBusy.error_code()));
-      resp->mutable_error()->set_message(kBusy.error_message());
-      service_.logRequest("IntersectStream", job->id, context_->peer(), job->request, 0, kBusy,
-                          nullptr, msSince(job->t0));
-      outq_.push_back(std::move(resp));
-      startWriteLocked();
+      answerWithErrorLocked(*job, kBusy, "");
     }
     if (inflight_ < maxInflight_) {
       reading_ = true;
@@ -304,6 +309,19 @@ class StreamCall final : public grpc::ServerBidiReactor<v1::IntersectRequest, v1
     if (del) delete this;
   }
 
+  /// Queues the response of a pair refused before it ran (busy, over the stream limit) and logs it.
+  void answerWithErrorLocked(const Job& job, const grpc::Status& status, const std::string& field) {
+    auto resp = std::make_unique<v1::IntersectResponse>();
+    resp->set_request_id(job.id);
+    resp->mutable_error()->set_code(static_cast<int>(status.error_code()));
+    resp->mutable_error()->set_message(status.error_message());
+    resp->mutable_error()->set_field(field);
+    service_.logRequest("IntersectStream", job.id, context_->peer(), job.request, 0, status, nullptr,
+                        msSince(job.t0));
+    outq_.push_back(std::move(resp));
+    startWriteLocked();
+  }
+
   void cancelLocked() {
     cancelled_ = true;
     for (Job* j : jobs_) j->token.cancel();
@@ -325,7 +343,7 @@ class StreamCall final : public grpc::ServerBidiReactor<v1::IntersectRequest, v1
                  : grpc::Status(grpc::StatusCode::CANCELLED, "cancelled; the stream's searches were stopped"));
     } else if (readsDone_ && outq_.empty()) {
       finishing_ = true;
-      Finish(grpc::Status::OK);
+      Finish(overLimit_);
     }
   }
 
@@ -336,6 +354,8 @@ class StreamCall final : public grpc::ServerBidiReactor<v1::IntersectRequest, v1
   v1::IntersectRequest readBuf_;
   bool reading_ = false, readsDone_ = false, cancelled_ = false, finishing_ = false, done_ = false;
   int inflight_ = 0;
+  std::uint64_t received_ = 0;       ///< pairs taken from this stream
+  grpc::Status overLimit_;           ///< OK, or RESOURCE_EXHAUSTED once past --max-stream-pairs
   std::unordered_set<Job*> jobs_;
   std::deque<std::unique_ptr<v1::IntersectResponse>> outq_;
   std::unique_ptr<v1::IntersectResponse> writing_;
@@ -412,6 +432,8 @@ grpc::ServerUnaryReactor* IntersectorService::GetInfo(grpc::CallbackServerContex
   response->set_threads(static_cast<std::uint32_t>(config_.threads));
   response->set_active_requests(static_cast<std::uint32_t>(pool_.load()));
   response->set_requests_served(served_.load());
+  response->set_max_stream_pairs(config_.maxStreamPairs);
+  response->set_max_response_bytes(config_.limits.maxResponseBytes);
   auto* reactor = context->DefaultReactor();
   reactor->Finish(grpc::Status::OK);
   return reactor;

@@ -91,6 +91,9 @@ struct ServerConfig {
   Limits limits;
   int threads = 2;
   std::size_t maxQueue = 1024;
+  /// Pairs one IntersectStream call may carry; the next one is answered RESOURCE_EXHAUSTED
+  /// (field "request_stream") and the stream ends with that status.
+  std::uint64_t maxStreamPairs = 100'000;
   BearerToken token;                   ///< required on every Intersector call when set (security.hpp)
   LogFormat logFormat = LogFormat::Text;
 };
