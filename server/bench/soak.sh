@@ -21,9 +21,10 @@
 # 10 for runs under 300 s) and a plot (RSS, fds, p99 over time) to PLOT (default bench/soak.png).
 # It fails (exit 1) if
 #   - any status appears that the table above does not expect for its kind (or a kind sent nothing),
-#   - RSS grows: median of the last third of samples > median of the first third + max(RSS_SLACK_MIB
-#     (default 32) MiB, RSS_SLACK_PCT (default 10) %),
-#   - open fds grow: max of the last third > max of the first third + FD_SLACK (default 4),
+#   - RSS grows: median of the last third of the samples under load > median of the first third
+#     + max(RSS_SLACK_MIB (default 32) MiB, RSS_SLACK_PCT (default 10) %),
+#   - open fds grow: max of the last third > max of the first third + FD_SLACK (default 4), and the
+#     count after the load is above the count before it,
 #   - the server dies, stops answering health checks, or does not exit 0 on SIGTERM.
 #
 #   server/bench/soak.sh [DURATION_SECONDS]        (env: BUILD=build, THREADS=2, WINDOW, PLOT, OUT_DIR,
@@ -252,9 +253,11 @@ p99s = [r["p99_ms"] for r in full]
 print(f"soak: p99 over full windows: min={min(p99s)} median={statistics.median(p99s)} max={max(p99s)} ms")
 # RSS and fds.
 res = [(int(a), int(b), int(c)) for a, b, c in (l.strip().split(",") for l in open(f"{out}/rss_fds.csv").readlines()[1:]) if b]
-n = len(res)
+# The thirds are taken over the samples under load: not the idle one at t=0 nor the one after the load.
+under = [r for r in res[1:-1]] or res
+n = len(under)
 third = max(1, n // 3)
-first, last = res[:third], res[-third:]
+first, last = under[:third], under[-third:]
 rss_first = statistics.median(r[1] for r in first); rss_last = statistics.median(r[1] for r in last)
 fd_first = max(r[2] for r in first); fd_last = max(r[2] for r in last)
 bound = rss_first + max(rss_slack_mib * 1024, rss_first * rss_slack_pct / 100)
@@ -265,6 +268,7 @@ print(f"soak: open fds: start={res[0][2]} max first third={fd_first} max last th
 if n < 3: fail.append(f"only {n} RSS samples")
 if rss_last > bound: fail.append(f"RSS grew: {rss_first:.0f} -> {rss_last:.0f} KiB (bound {bound:.0f})")
 if fd_last > fd_first + fd_slack: fail.append(f"open fds grew: {fd_first} -> {fd_last}")
+if res[-1][2] > res[0][2]: fail.append(f"open fds after the load {res[-1][2]} > before it {res[0][2]}")
 json.dump({"status": {k: summary[k] for k in EXPECT}, "server_log_status": server_status, "windows": rows,
            "rss_fds": res}, open(f"{out}/summary.json", "w"), indent=1)
 try:
