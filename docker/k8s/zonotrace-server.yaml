@@ -13,11 +13,13 @@
 # endpoints controller take the pod out of the Service. terminationGracePeriodSeconds covers both plus
 # a margin for the final cleanup: 5 + 20 + 5 = 30. Change the three together.
 #
-# Resources: --threads 2 intersections run at once, each one CPU-bound, so 2 CPUs. Memory: about 45 MiB
-# RSS under a 10-minute soak at concurrency 16 (bench/README.md, "Soak"); a single request at the
-# largest work budget peaks at a few hundred MiB (see the limit below), and queued requests are capped
-# by --max-queue x --max-message-bytes (256 x 1 MiB). A 24x24 rational patch is 20 KiB on the wire, so
-# 1 MiB leaves a wide margin while bounding what the queue can hold.
+# Resources: --threads 2 intersections run at once, each one CPU-bound, so 2 CPUs. Memory, measured
+# (bench/README.md, "Soak"): about 45 MiB RSS through a 10-minute soak at concurrency 16 with the test
+# cases; but the worst request seen, egg-crate-ill-conditioned at tolerance 1e-9 with JSON + VTP
+# output and surfaces, peaks at 0.7 GB (the files are built in full before --max-response-bytes
+# discards them), two of them at once at 1.17 GB. Hence a 2 GiB limit over a 512 MiB request. Queued
+# requests are bounded by --max-queue x --max-message-bytes (256 x 1 MiB): a 24x24 rational patch is
+# 20 KiB on the wire, so 1 MiB leaves a wide margin.
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -80,10 +82,10 @@ spec:
           resources:
             requests:
               cpu: "2"
-              memory: 256Mi
+              memory: 512Mi
             limits:
               cpu: "2"
-              memory: 1Gi
+              memory: 2Gi
           # grpc.health.v1 of the service itself: SERVING from start-up until SIGTERM. The health service
           # runs on gRPC's own threads, not the intersection workers, so it answers under full load
           # (about 20 ms during the soak).
