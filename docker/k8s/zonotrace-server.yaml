@@ -16,8 +16,8 @@
 # Resources: --threads 2 intersections run at once, each one CPU-bound, so 2 CPUs. Memory, measured
 # (bench/README.md, "Soak"): about 45 MiB RSS through a 10-minute soak at concurrency 16 with the test
 # cases; but the worst request seen, egg-crate-ill-conditioned at tolerance 1e-9 with JSON + VTP
-# output and surfaces, peaks at 0.7 GB (the files are built in full before --max-response-bytes
-# discards them), two of them at once at 1.17 GB. Hence a 2 GiB limit over a 512 MiB request. Queued
+# output and surfaces, peaks at 0.68 GiB (the files are built in full before --max-response-bytes
+# discards them), two of them at once at 1.11 GiB. Hence a 2 GiB limit over a 512 MiB request. Queued
 # requests are bounded by --max-queue x --max-message-bytes (256 x 1 MiB): a 24x24 rational patch is
 # 20 KiB on the wire, so 1 MiB leaves a wide margin.
 apiVersion: apps/v1
