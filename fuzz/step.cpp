@@ -24,7 +24,7 @@ std::string step(const std::uint8_t* data, std::size_t size) {
 // The reader's child gets 5 s, under libFuzzer's -timeout=10: a hanging OCCT read is the product's
 // clean "timed out" error, not a fuzzer timeout.
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  setenv("ZT_STEP_TIMEOUT", "5", 0);
+  setenv("ZT_READER_TIMEOUT", "5", 0);
   return 0;
 }
 #endif

@@ -1,4 +1,4 @@
-// OCCT's STEP reader runs in a child process (core/src/model/step_model.cpp): a reader that
+// The readers run in a child process (core/src/model/isolated_read.hpp): a reader that
 // crashes, aborts or hangs, or a garbage file, is a clean ModelError naming the file, and this
 // process goes on loading models.
 #include <unistd.h>
@@ -35,10 +35,10 @@ std::string loadError(const std::string& path) {
 
 /// Sets the child hook for one test and restores everything after it.
 struct Hook {
-  explicit Hook(void (*fn)()) { detail::stepReaderChildHook = fn; }
+  explicit Hook(void (*fn)()) { detail::readerChildHook = fn; }
   ~Hook() {
-    detail::stepReaderChildHook = nullptr;
-    ::unsetenv("ZT_STEP_TIMEOUT");
+    detail::readerChildHook = nullptr;
+    ::unsetenv("ZT_READER_TIMEOUT");
   }
 };
 
@@ -64,7 +64,7 @@ TEST(StepIsolation, ReaderHangIsKilledAfterTheTimeLimit) {
   const Hook hook([] {
     for (;;) ::pause();
   });
-  ::setenv("ZT_STEP_TIMEOUT", "1", 1);
+  ::setenv("ZT_READER_TIMEOUT", "1", 1);
   const auto t0 = std::chrono::steady_clock::now();
   const std::string err = loadError(kScrew);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -95,4 +95,24 @@ TEST(StepIsolation, TheCallerGoesOnLoadingAfterAFailedRead) {
   const Model m = Model::load(kScrew);  // the same file, read normally in a new child
   EXPECT_GT(m.convertedFaceCount(), 0u);
   EXPECT_EQ(m.fileLosses().facesLost, 0u);
+}
+
+// The mesh reader too: Debian's OpenMesh asserts on "f /7" (a face with only a texture index),
+// which aborted the whole process before the reader ran in a child (fuzz finding).
+TEST(ReaderIsolation, OpenMeshAssertionOnABadObjIsAnError) {
+  const std::string path = std::string(ZT_STEP_DIR) + "/../fuzz/obj/face-without-vertex-index.obj";
+  const std::string err = loadError(path);
+  EXPECT_NE(err.find(path), std::string::npos) << err;
+  EXPECT_NE(err.find("OpenMesh"), std::string::npos) << err;
+}
+
+TEST(ReaderIsolation, MeshReaderCrashIsAnErrorAndTheNextLoadWorks) {
+  const std::string obj = std::string(ZT_EXAMPLES_DIR) + "/rounded_box.obj";
+  {
+    const Hook hook([] { std::raise(SIGSEGV); });
+    const std::string err = loadError(obj);
+    EXPECT_NE(err.find("crashed"), std::string::npos) << err;
+  }
+  const Model m = Model::load(obj);
+  EXPECT_GT(m.convertedFaceCount(), 0u);
 }

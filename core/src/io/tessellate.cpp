@@ -84,7 +84,7 @@ SurfaceMesh tessellate(const BezierPatch& patch, double tolerance, int maxSegmen
       exactNormals.push_back(patch.normal(u, v));
       handles.push_back(mesh.add_vertex(TriMesh::Point(p[0], p[1], p[2])));
     }
-  auto index = [nv](int i, int j) { return static_cast<std::uint32_t>(i * (nv + 1) + j); };
+  auto index = [nv = nv](int i, int j) { return static_cast<std::uint32_t>(i * (nv + 1) + j); };
   for (int i = 0; i < nu; ++i)
     for (int j = 0; j < nv; ++j) {
       // Counter-clockwise in (u,v), so the face normal follows S_u × S_v.

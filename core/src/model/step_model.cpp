@@ -1,19 +1,9 @@
 // STEP → faces (TopExp_Explorer order) → Bézier patches over known sub-rectangles of each face's (u,v).
-// OCCT's reader and transfer run in a forked child (readStepIsolated): a crash or hang of OCCT on
-// a bad file becomes a ModelError, the batch goes on.
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
+// OCCT's reader and transfer run in a forked child (readStepIsolated, isolated_read.hpp): a crash
+// or hang of OCCT on a bad file becomes a ModelError, the batch goes on.
 #include <algorithm>
-#include <chrono>
-#include <cerrno>
 #include <cmath>
-#include <csignal>
 #include <cstdint>
-#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <mutex>
@@ -64,6 +54,7 @@
 #include <TopoDS.hxx>
 #include <TopoDS_Edge.hxx>
 
+#include "isolated_read.hpp"
 #include "model_impl.hpp"
 
 namespace zonotrace::model {
@@ -179,91 +170,19 @@ std::string readAndTransfer(const std::string& path) {
   }
 }
 
-double stepTimeLimit() {
-  const char* env = std::getenv("ZT_STEP_TIMEOUT");
-  char* end = nullptr;
-  const double t = env ? std::strtod(env, &end) : 0;
-  return env && end != env && t > 0 && std::isfinite(t) ? t : 600.0;
-}
-
-/// OCCT's reader in a child process: the parent only parses the bytes the child sends back, so a
-/// crash, abort or hang inside OCCT on a bad file is a ModelError naming the file, never the end
-/// of the batch. Assumes what the batch guarantees: models are loaded before its worker threads
-/// start (a fork copies only the calling thread; a lock another thread held would stay held in
-/// the child), and glibc's malloc, which stays usable in a forked child.
+/// OCCT's reader in a child process (isolated_read.hpp): this process only parses the bytes the
+/// child sends back.
 StepRead readStepIsolated(const std::string& path) {
-  int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0)
-    throw ModelError(path + ": cannot start the STEP reader process (pipe: " + std::strerror(errno) + ")");
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    const int err = errno;
-    ::close(fds[0]);
-    ::close(fds[1]);
-    throw ModelError(path + ": cannot start the STEP reader process (fork: " + std::strerror(err) + ")");
-  }
-  if (pid == 0) {  // the child: never returns into the caller's stack, never runs atexit handlers
-    ::close(fds[0]);
-    // A crash is a crash: no inherited handler (a sanitizer's, libFuzzer's) survives into the child.
-    for (const int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
-    if (detail::stepReaderChildHook != nullptr) detail::stepReaderChildHook();
-    const std::string answer = readAndTransfer(path);
-    for (std::size_t done = 0; done < answer.size();) {
-      const ssize_t n = ::write(fds[1], answer.data() + done, answer.size() - done);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) ::_exit(3);
-      done += static_cast<std::size_t>(n);
-    }
-    ::_exit(0);
-  }
-  ::close(fds[1]);
-  const double limit = stepTimeLimit();
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit);
-  std::string bytes;
-  bool timedOut = false;
-  for (;;) {  // read until EOF (the child exited or died) or the deadline
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) {
-      timedOut = true;
-      break;
-    }
-    pollfd pfd{fds[0], POLLIN, 0};
-    const int r = ::poll(&pfd, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
-    if (r < 0 && errno != EINTR) break;
-    if (r <= 0) continue;
-    char buf[1 << 16];
-    const ssize_t n = ::read(fds[0], buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    bytes.append(buf, static_cast<std::size_t>(n));
-  }
-  ::close(fds[0]);
-  if (timedOut) ::kill(pid, SIGKILL);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (timedOut)
-    throw ModelError(path + ": OpenCASCADE's STEP reader did not finish within " + std::to_string(static_cast<long long>(limit)) +
-                     " s (ZT_STEP_TIMEOUT); its process was killed");
-  if (WIFSIGNALED(status)) {
-    const char* name = ::strsignal(WTERMSIG(status));
-    throw ModelError(path + ": OpenCASCADE's STEP reader crashed on this file (signal " + std::to_string(WTERMSIG(status)) +
-                     (name ? std::string(", ") + name : std::string()) + ")");
-  }
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || bytes.empty())
-    throw ModelError(path + ": OpenCASCADE's STEP reader process failed (exit status " +
-                     std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
-  if (bytes[0] == 'E') throw ModelError(bytes.substr(1));
+  const std::string bytes = readInChildProcess(path, "OpenCASCADE's STEP reader", [&] { return readAndTransfer(path); });
   StepRead out;
   std::uint64_t counts[2] = {0, 0};
-  if (bytes[0] != 'O' || bytes.size() < 2 + sizeof counts)
-    throw ModelError(path + ": the STEP reader process sent an unreadable answer");
-  std::memcpy(counts, bytes.data() + 1, sizeof counts);
+  if (bytes.size() < 1 + sizeof counts) throw ModelError(path + ": the STEP reader process sent an unreadable answer");
+  std::memcpy(counts, bytes.data(), sizeof counts);
   out.losses.facesLost = static_cast<std::size_t>(counts[0]);
   out.losses.entitiesFailed = static_cast<std::size_t>(counts[1]);
-  if (bytes[1 + sizeof counts] == 1) {
+  if (bytes[sizeof counts] == 1) {
     try {
-      std::istringstream is(bytes.substr(2 + sizeof counts), std::ios::binary);
+      std::istringstream is(bytes.substr(1 + sizeof counts), std::ios::binary);
       BinTools::Read(out.shape, is);
     } catch (const Standard_Failure& f) {
       throw ModelError(path + ": the shape from the STEP reader process does not read back (" + occtMessage(f) + ")");
@@ -273,10 +192,6 @@ StepRead readStepIsolated(const std::string& path) {
 }
 
 }  // namespace
-
-namespace detail {
-void (*stepReaderChildHook)() = nullptr;
-}
 
 void ModelBuilder::loadStep(Model& m, const std::string& path) {
   silenceOcct();

@@ -11,8 +11,11 @@
 #include <opensubdiv/far/topologyDescriptor.h>
 #include <opensubdiv/far/topologyRefinerFactory.h>
 
+#include <cstdint>
+#include <cstring>
 #include <memory>
 
+#include "isolated_read.hpp"
 #include "model_impl.hpp"
 
 namespace zonotrace::model {
@@ -44,24 +47,62 @@ std::array<Vec3, 4> bsplineToBezier(const std::array<Vec3, 4>& b) {
 }  // namespace
 
 void ModelBuilder::loadMesh(Model& m, const std::string& path) {
-  omerr().disable();
-  omout().disable();
-  omlog().disable();
-  OpenMesh::PolyMesh_ArrayKernelT<> mesh;
-  if (!OpenMesh::IO::read_mesh(mesh, path)) throw ModelError(path + ": not a readable OBJ/OFF mesh");
-  if (mesh.n_faces() == 0) throw ModelError(path + ": the mesh has no faces");
-  std::vector<int> vertsPerFace, indices;
-  for (const auto& f : mesh.faces()) {
-    int n = 0;
-    for (const auto& v : mesh.fv_range(f)) {
-      indices.push_back(v.idx());
-      ++n;
+  // OpenMesh's reader in a child process (isolated_read.hpp): Debian builds OpenMesh with its
+  // assertions on, and "f /7" (a face with a texture index only) aborts inside OBJReader.cc
+  // (fuzz finding, tests/data/fuzz/obj/face-without-vertex-index.obj). The child sends back what
+  // the conversion needs: the points (as OpenMesh stores them, float) and the faces' vertex indices.
+  const std::string bytes = readInChildProcess(path, "OpenMesh's mesh reader", [&] {
+    omerr().disable();
+    omout().disable();
+    omlog().disable();
+    OpenMesh::PolyMesh_ArrayKernelT<> mesh;
+    if (!OpenMesh::IO::read_mesh(mesh, path)) return "E" + path + ": not a readable OBJ/OFF mesh";
+    if (mesh.n_faces() == 0) return "E" + path + ": the mesh has no faces";
+    std::vector<std::int64_t> head{static_cast<std::int64_t>(mesh.n_vertices()), static_cast<std::int64_t>(mesh.n_faces())};
+    std::vector<double> points;
+    for (const auto& v : mesh.vertices())
+      for (int k = 0; k < 3; ++k) points.push_back(mesh.point(v)[k]);
+    std::vector<int> counts, ids;
+    for (const auto& f : mesh.faces()) {
+      int n = 0;
+      for (const auto& v : mesh.fv_range(f)) {
+        ids.push_back(v.idx());
+        ++n;
+      }
+      counts.push_back(n);
     }
-    vertsPerFace.push_back(n);
-  }
+    head.push_back(static_cast<std::int64_t>(ids.size()));
+    std::string out = "O";
+    const auto put = [&out](const auto& vec) {
+      out.append(reinterpret_cast<const char*>(vec.data()), vec.size() * sizeof(vec[0]));
+    };
+    put(head);
+    put(points);
+    put(counts);
+    put(ids);
+    return out;
+  });
+  std::int64_t head[3] = {0, 0, 0};
+  if (bytes.size() < sizeof head) throw ModelError(path + ": the mesh reader process sent an unreadable answer");
+  std::memcpy(head, bytes.data(), sizeof head);
+  const auto nVerts = static_cast<std::size_t>(head[0]), nFaces = static_cast<std::size_t>(head[1]),
+             nIds = static_cast<std::size_t>(head[2]);
+  if (head[0] < 0 || head[1] <= 0 || head[2] < 0 ||
+      bytes.size() != sizeof head + 3 * nVerts * sizeof(double) + nFaces * sizeof(int) + nIds * sizeof(int))
+    throw ModelError(path + ": the mesh reader process sent an unreadable answer");
+  std::vector<double> points(3 * nVerts);
+  std::vector<int> vertsPerFace(nFaces), indices(nIds);
+  std::size_t at = sizeof head;
+  const auto take = [&](auto& vec) {
+    std::memcpy(vec.data(), bytes.data() + at, vec.size() * sizeof(vec[0]));
+    at += vec.size() * sizeof(vec[0]);
+  };
+  take(points);
+  take(vertsPerFace);
+  take(indices);
   Far::TopologyDescriptor desc;
-  desc.numVertices = static_cast<int>(mesh.n_vertices());
-  desc.numFaces = static_cast<int>(mesh.n_faces());
+  desc.numVertices = static_cast<int>(nVerts);
+  desc.numFaces = static_cast<int>(nFaces);
   desc.numVertsPerFace = vertsPerFace.data();
   desc.vertIndicesPerFace = indices.data();
   Sdc::Options sdc;
@@ -78,12 +119,8 @@ void ModelBuilder::loadMesh(Model& m, const std::string& path) {
 
   const int nRefined = refiner->GetNumVerticesTotal();
   std::vector<Vertex> verts(static_cast<std::size_t>(nRefined + pt->GetNumLocalPoints()));
-  for (const auto& v : mesh.vertices()) {
-    const auto& q = mesh.point(v);
-    verts[static_cast<std::size_t>(v.idx())].p[0] = q[0];
-    verts[static_cast<std::size_t>(v.idx())].p[1] = q[1];
-    verts[static_cast<std::size_t>(v.idx())].p[2] = q[2];
-  }
+  for (std::size_t v = 0; v < nVerts; ++v)
+    for (std::size_t k = 0; k < 3; ++k) verts[v].p[k] = points[3 * v + k];
   Far::PrimvarRefinerReal<double> primvar(*refiner);
   Vertex* src = verts.data();
   for (int l = 1; l <= refiner->GetMaxLevel(); ++l) {

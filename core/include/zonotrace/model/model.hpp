@@ -26,9 +26,10 @@
 // - tessellateFace(face, deflection) triangulates a STEP face for display (trims included).
 // - Loading errors (missing file, not STEP/OBJ/OFF, unreadable, no faces) throw ModelError
 //   with one clear sentence naming the file.
-// - STEP files are read by OCCT in a forked child process, which sends the transferred shape
-//   back (BinTools) with the loss counts: a crash, abort or hang of OCCT's reader on a bad file
-//   is a ModelError naming the file and the signal (or the time limit, ZT_STEP_TIMEOUT seconds,
+// - The third-party readers run in a forked child process: OCCT's STEP reader (the child sends
+//   the transferred shape back, BinTools, with the loss counts) and OpenMesh's OBJ/OFF reader
+//   (the child sends the points and faces). A crash, abort or hang of a reader on a bad file is
+//   a ModelError naming the file and the signal (or the time limit, ZT_READER_TIMEOUT seconds,
 //   default 600, after which the child is killed), and the caller survives. Assumptions: models
 //   are loaded before the caller starts other threads (fork copies only the calling thread, so a
 //   lock held elsewhere would stay held in the child; the batch loads them first), and glibc's
@@ -149,9 +150,9 @@ class Model {
 IntersectionResult occtIntersect(const BezierPatch& a, const BezierPatch& b, double tolerance);
 
 namespace detail {
-/// Tests only: when set, called in the STEP reader's child process before it reads (to simulate
-/// OCCT crashing or hanging there). Never set in the product.
-extern void (*stepReaderChildHook)();
+/// Tests only: when set, called in a reader's child process before it reads (to simulate OCCT or
+/// OpenMesh crashing or hanging there). Never set in the product.
+extern void (*readerChildHook)();
 }  // namespace detail
 
 }  // namespace zonotrace::model
