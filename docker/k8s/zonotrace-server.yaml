@@ -13,6 +13,10 @@
 # endpoints controller take the pod out of the Service. terminationGracePeriodSeconds covers both plus
 # a margin for the final cleanup: 5 + 20 + 5 = 30. Change the three together.
 #
+# TLS (--tls-cert/--tls-key, a Secret mounted read-only): kubelet's grpc probes speak plaintext only,
+# so then also pass --health-listen=0.0.0.0:50052 (health only, plaintext), add containerPort 50052 and
+# point the three probes at it; tools/k8s/check_manifest.py enforces that pairing.
+#
 # Resources: --threads 2 intersections run at once, each one CPU-bound, so 2 CPUs. Memory, measured
 # (bench/README.md, "Soak"): about 45 MiB RSS through a 10-minute soak at concurrency 16 with the test
 # cases; but the worst request seen, egg-crate-ill-conditioned at tolerance 1e-9 with JSON + VTP

@@ -5,10 +5,11 @@ The schema check accepts a manifest without any security settings; this one asse
 there, so a later edit cannot silently drop them:
   - pod and container: runAsNonRoot, runAsUser 10001, seccompProfile RuntimeDefault; container:
     readOnlyRootFilesystem, allowPrivilegeEscalation false, capabilities drop ALL (and no add), not
-    privileged; no host namespaces, no hostPath; volumes, if any, only emptyDir; no service account
-    token mounted;
+    privileged; no host namespaces, no hostPath; volumes, if any, only emptyDir, secret (TLS) or
+    configMap; no service account token mounted;
   - resources: cpu and memory requests and limits, requests <= limits, cpu limit >= --threads;
-  - startup (if any), readiness and liveness probes of type grpc on port 50051 for the service
+  - startup (if any), readiness and liveness probes of type grpc on port 50051 (with --tls-cert: the
+    plaintext --health-listen port, kubelet's grpc probes cannot speak TLS) for the service
     zonotrace.v1.Intersector;
   - terminationGracePeriodSeconds > --shutdown-grace (server default 10) + the preStop sleep;
   - a Service that selects the Deployment's pods and exposes 50051 to the grpc port.
@@ -77,8 +78,8 @@ def check(docs):
         if pod.get("automountServiceAccountToken") is not False:
             err(f"{where}: automountServiceAccountToken is not false")
         for v in pod.get("volumes") or []:
-            if set(v) - {"name", "emptyDir"}:
-                err(f"{where}: volume {v.get('name')} is not an emptyDir")
+            if set(v) - {"name", "emptyDir", "secret", "configMap"}:
+                err(f"{where}: volume {v.get('name')} is not an emptyDir, secret or configMap")
         containers = pod.get("containers") or []
         if not containers:
             err(f"{where}: no containers")
@@ -126,6 +127,12 @@ def check(docs):
                 err(f"{cw}: cpu limit {lim['cpu']} below --threads {threads}")
             if not any(p.get("containerPort") == PORT for p in c.get("ports") or []):
                 err(f"{cw}: no containerPort {PORT}")
+            # kubelet's grpc probes speak plaintext only: with --tls-cert they must use --health-listen.
+            hl = flag(args, "--health-listen", None)
+            health_port = int(hl.rsplit(":", 1)[1]) if hl else None
+            probe_ports = {health_port} if flag(args, "--tls-cert", None) else {PORT, health_port} - {None}
+            if flag(args, "--tls-cert", None) and health_port is None:
+                err(f"{cw}: --tls-cert without --health-listen: the grpc probes cannot reach health")
             for probe in ("readinessProbe", "livenessProbe", "startupProbe"):
                 p = c.get(probe)
                 if p is None and probe == "startupProbe":
@@ -136,8 +143,8 @@ def check(docs):
                     continue
                 if set(p) & {"httpGet", "tcpSocket", "exec"}:
                     err(f"{cw}: {probe} has another handler besides grpc")
-                if g.get("port") != PORT:
-                    err(f"{cw}: {probe}.grpc.port is not {PORT}")
+                if g.get("port") not in probe_ports:
+                    err(f"{cw}: {probe}.grpc.port {g.get('port')} is not {' or '.join(map(str, sorted(probe_ports - {None})))}")
                 if g.get("service") != SERVICE:
                     err(f"{cw}: {probe}.grpc.service is not {SERVICE}")
             shutdown = float(flag(args, "--shutdown-grace", 10))
@@ -188,6 +195,8 @@ def self_test(docs):
         "no memory limit": lambda d: container(d)["resources"]["limits"].pop("memory"),
         "grace too short": lambda d: pod(d).__setitem__("terminationGracePeriodSeconds", 10),
         "hostPath volume": lambda d: pod(d).__setitem__("volumes", [{"name": "h", "hostPath": {"path": "/"}}]),
+        "TLS, probes on the TLS port": lambda d: container(d)["args"].extend(
+            ["--tls-cert=/tls/tls.crt", "--tls-key=/tls/tls.key"]),
     }
     base = check(docs)
     if base:
