@@ -28,5 +28,6 @@ void addIntersectCommand(CLI::App& app, int& exitCode);
 void addAaDemoCommand(CLI::App& app, int& exitCode);
 void addBatchCommand(CLI::App& app, int& exitCode);
 void addBenchCommand(CLI::App& app, int& exitCode);
+void addViewCommand(CLI::App& app, int& exitCode);
 
 }  // namespace zonotrace::cli

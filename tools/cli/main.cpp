@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   zonotrace::cli::addAaDemoCommand(app, exitCode);
   zonotrace::cli::addBatchCommand(app, exitCode);
   zonotrace::cli::addBenchCommand(app, exitCode);
+  zonotrace::cli::addViewCommand(app, exitCode);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
