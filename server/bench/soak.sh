@@ -27,7 +27,7 @@
 #     count after the load is above the count before it,
 #   - the server dies, stops answering health checks, or does not exit 0 on SIGTERM.
 #
-#   server/bench/soak.sh [DURATION_SECONDS]        (env: BUILD=build, THREADS=2, WINDOW, PLOT, OUT_DIR,
+#   server/bench/soak.sh [DURATION_SECONDS >= 40]  (env: BUILD=build, THREADS=2, WINDOW, PLOT, OUT_DIR,
 #                                                   RSS_SLACK_MIB, RSS_SLACK_PCT, FD_SLACK, FLOOD=0)
 # Needs ghz and grpcurl ($HOME/go/bin, see scripts/setup), clients/python/.venv (grpcio) and Debian's
 # python3-matplotlib for the plot (without it the plot is skipped with a warning, the checks still run).
@@ -58,7 +58,7 @@ trap cleanup EXIT
 
 # --- request data (ghz JSON arrays, sent round robin) -------------------------------------------------
 /usr/bin/python3 - "$OUT" "$MAX_MSG" tests/cases/*.json <<'PY'
-import json, math, sys
+import json, sys
 out, max_msg, files = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
 def patch(p):
     return {"degree_u": p["degree"][0], "degree_v": p["degree"][1],
@@ -93,7 +93,7 @@ PY
 SERVER_PID=$!
 for _ in $(seq 200); do grep -q "listening on" "$OUT/server.out" 2>/dev/null && break; sleep 0.05; done
 ADDR=$(sed -n 's/.*listening on //p' "$OUT/server.out")
-case "$ADDR" in 127.0.0.1:[0-9]*) ;; *) echo "soak: server did not start on 127.0.0.1 ($ADDR)" >&2; exit 1;; esac
+[[ "$ADDR" =~ ^127\.0\.0\.1:[0-9]+$ ]] || { echo "soak: server did not start on 127.0.0.1 ($ADDR)" >&2; exit 1; }
 echo "soak: server pid $SERVER_PID at $ADDR"
 
 # --- sampler: t (s since start), RSS KiB, open fds, every 10 s --------------------------------------
