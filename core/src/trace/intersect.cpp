@@ -347,6 +347,27 @@ class Tracer {
   // along a collapsed edge at a pole or apex) is part of them: dropped. The spatial cover
   // certifies within (1 − 2 kRedundant)·tol, so every true point stays within tol of what is
   // written. (Whole duplicate branches never enter: addCurve rejects them before they count.)
+  // An open traced piece of zero extent (every vertex the same 3D point) is a point: a touching
+  // point on a domain edge, where the march leaves the domain at once and writes a one-vertex
+  // "curve". It becomes an isolated point (kept only if no curve passes within the tolerance),
+  // so the component has the kind the contract promises. The output covers the same set, so
+  // every explanation made against the curve holds for the point. (A piece of small but nonzero
+  // extent stays a curve: as a point it would cover less.)
+  void pointsFromPointLikeCurves() {
+    std::vector<TracedCurve> kept;
+    for (auto& c : curves) {
+      bool pointLike = !c.closed && c.complete && !c.q.empty();
+      if (pointLike) {
+        const std::vector<Vec3> line = polyline3(c);
+        for (const Vec3& x : line) pointLike = pointLike && x == line.front();
+      }
+      if (pointLike) addIsolated(c.q.front());
+      else kept.push_back(std::move(c));
+    }
+    if (kept.size() != curves.size()) coverDirty = true;
+    curves = std::move(kept);
+  }
+
   void dropRedundantCurves() {
     std::vector<std::size_t> order(curves.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -380,6 +401,7 @@ class Tracer {
 
   void finish() {
     dropRedundantCurves();
+    pointsFromPointLikeCurves();
     // A march that stalled (a seed on a collapsed edge, where the metric is singular) is a gap in
     // the output only if its piece is not part of another curve: judged after the redundant
     // pieces are gone, so the order in which seeds were traced does not matter.
@@ -414,6 +436,9 @@ class Tracer {
     for (const Param4& q : isolated) {
       const Vec3 p = pointOf(q);
       if (linesOnly.distance(p) <= opt.tolerance) continue;
+      bool seen = false;  // one point per touching component (3D, within the tolerance)
+      for (const auto& w : res.isolatedPoints) seen = seen || norm(Vec3{w.point[0], w.point[1], w.point[2]} - p) <= opt.tolerance;
+      if (seen) continue;
       res.isolatedPoints.push_back({{p[0], p[1], p[2]}, {q[0], q[1]}, {q[2], q[3]}});
     }
     res.overlaps = buildOverlapRegions(A, B, overlapLeaves);
