@@ -24,15 +24,34 @@ WorkPool::WorkPool(int threads, std::size_t maxQueue) : maxQueue_(maxQueue) {
 
 WorkPool::~WorkPool() { shutdown(); }
 
-bool WorkPool::submit(std::function<void()> job) {
+bool WorkPool::submit(std::function<void()> job, std::function<bool()> abandoned) {
+  std::vector<std::function<void()>> dead;
+  bool taken = false;
   {
     std::lock_guard lock(mu_);
-    if (stopping_ || queue_.size() >= maxQueue_) return false;
-    queue_.push_back(std::move(job));
-    ++load_;
+    if (stopping_) return false;
+    if (queue_.size() >= maxQueue_) {
+      for (auto it = queue_.begin(); it != queue_.end();) {
+        if (it->abandoned && it->abandoned()) {
+          dead.push_back(std::move(it->job));
+          it = queue_.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    }
+    if (queue_.size() < maxQueue_) {
+      queue_.push_back({std::move(job), std::move(abandoned)});
+      ++load_;
+      taken = true;
+    }
   }
-  cv_.notify_one();
-  return true;
+  if (taken) cv_.notify_one();
+  for (auto& d : dead) {  // given up by their clients: each answers at once (no search runs)
+    d();
+    --load_;
+  }
+  return taken;
 }
 
 void WorkPool::loop() {
@@ -42,7 +61,7 @@ void WorkPool::loop() {
       std::unique_lock lock(mu_);
       cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
       if (queue_.empty()) return;  // stopping and drained
-      job = std::move(queue_.front());
+      job = std::move(queue_.front().job);
       queue_.pop_front();
     }
     job();
@@ -144,6 +163,11 @@ const char* codeName(grpc::StatusCode c) {
   }
 }
 
+/// The client gave the call up: cancelled, or past its deadline.
+bool abandoned(grpc::CallbackServerContext* context) {
+  return context->IsCancelled() || std::chrono::system_clock::now() >= context->deadline();
+}
+
 const grpc::Status kBusy(grpc::StatusCode::RESOURCE_EXHAUSTED,
                          "server busy: the request queue is full (--max-queue); retry with backoff");
 
@@ -156,7 +180,12 @@ class UnaryCall final : public grpc::ServerUnaryReactor {
       : service_(service), context_(context), request_(request), response_(response),
         t0_(std::chrono::steady_clock::now()) {
     id_ = request_->request_id().empty() ? service_.makeId() : request_->request_id();
-    if (!service_.pool().submit([this] { run(); })) finish(kBusy);
+    std::string field;
+    if (grpc::Status bad = service_.validate(*request_, &valid_, &field); !bad.ok()) {
+      finish(bad);
+      return;
+    }
+    if (!service_.pool().submit([this] { run(); }, [this] { return abandoned(context_); })) finish(kBusy);
   }
   void OnCancel() override { token_.cancel(); }
   void OnDone() override { delete this; }
@@ -164,8 +193,7 @@ class UnaryCall final : public grpc::ServerUnaryReactor {
  private:
   void run() {
     queueMs_ = msSince(t0_);
-    std::string field;
-    grpc::Status status = service_.process(context_, *request_, response_, token_, &field, id_);
+    grpc::Status status = service_.process(context_, valid_, response_, token_, id_);
     response_->set_request_id(id_);
     finish(status);
   }
@@ -178,6 +206,7 @@ class UnaryCall final : public grpc::ServerUnaryReactor {
   IntersectorService& service_;
   grpc::CallbackServerContext* context_;
   const v1::IntersectRequest* request_;
+  ValidatedRequest valid_;
   v1::IntersectResponse* response_;
   std::chrono::steady_clock::time_point t0_;
   double queueMs_ = 0;
@@ -221,12 +250,17 @@ class StreamCall final : public grpc::ServerBidiReactor<v1::IntersectRequest, v1
       return;
     }
     ++received_;
-    ++inflight_;
-    jobs_.insert(job.get());
-    if (!service_.pool().submit([this, job] { run(job); })) {
+    std::string field;
+    if (grpc::Status bad = service_.validate(job->request, &job->valid, &field); !bad.ok()) {
+      answerWithErrorLocked(*job, bad, field);  // never queued
+    } else {
+      ++inflight_;
+      jobs_.insert(job.get());
+      if (!service_.pool().submit([this, job] { run(job); }, [this] { return abandoned(context_); })) {
       --inflight_;
       jobs_.erase(job.get());
-      answerWithErrorLocked(*job, kBusy, "");
+        answerWithErrorLocked(*job, kBusy, "");
+      }
     }
     if (inflight_ < maxInflight_) {
       reading_ = true;
@@ -261,6 +295,7 @@ class StreamCall final : public grpc::ServerBidiReactor<v1::IntersectRequest, v1
  private:
   struct Job {
     v1::IntersectRequest request;
+    ValidatedRequest valid;
     std::string id;
     CancellationToken token;
     std::chrono::steady_clock::time_point t0;
@@ -273,15 +308,13 @@ class StreamCall final : public grpc::ServerBidiReactor<v1::IntersectRequest, v1
       if (cancelled_) job->token.cancel();
     }
     auto resp = std::make_unique<v1::IntersectResponse>();
-    std::string field;
-    const grpc::Status status = service_.process(context_, job->request, resp.get(), job->token, &field, job->id);
+    const grpc::Status status = service_.process(context_, job->valid, resp.get(), job->token, job->id);
     resp->set_request_id(job->id);
     if (!status.ok()) {
       resp->clear_result();
       resp->clear_files();
       resp->mutable_error()->set_code(static_cast<int>(status.error_code()));
       resp->mutable_error()->set_message(status.error_message());
-      resp->mutable_error()->set_field(field);
     }
     service_.logRequest("IntersectStream", job->id, context_->peer(), job->request,
                         status.ok() ? resp->ByteSizeLong() : 0, status, status.ok() ? resp.get() : nullptr,
@@ -439,18 +472,22 @@ grpc::ServerUnaryReactor* IntersectorService::GetInfo(grpc::CallbackServerContex
   return reactor;
 }
 
-grpc::Status IntersectorService::process(grpc::CallbackServerContext* context, const v1::IntersectRequest& request,
-                                         v1::IntersectResponse* response, CancellationToken& token,
-                                         std::string* errorField, const std::string& id) {
-  response->set_request_id(id);  // first: the response cap below counts it
-  const auto t0 = std::chrono::steady_clock::now();
-  ValidatedRequest v;
+grpc::Status IntersectorService::validate(const v1::IntersectRequest& request, ValidatedRequest* out,
+                                          std::string* errorField) const {
   try {
-    v = validateRequest(request, config_.limits);
+    *out = validateRequest(request, config_.limits);
   } catch (const RequestError& e) {
     *errorField = e.field;
     return toStatus(e);
   }
+  return grpc::Status::OK;
+}
+
+grpc::Status IntersectorService::process(grpc::CallbackServerContext* context, const ValidatedRequest& v,
+                                         v1::IntersectResponse* response, CancellationToken& token,
+                                         const std::string& id) {
+  response->set_request_id(id);  // first: the response cap below counts it
+  const auto t0 = std::chrono::steady_clock::now();
   if (abandon_.load()) token.cancel();
   if (token.isCancelled() || (context && (context->IsCancelled() || std::chrono::system_clock::now() >= context->deadline())))
     return cancelledStatus(context, msSince(t0));
@@ -479,7 +516,10 @@ grpc::Status IntersectorService::process(grpc::CallbackServerContext* context, c
   if (token.isCancelled()) return cancelledStatus(context, msSince(t0));
 
   resultToProto(result, response->mutable_result());
+  // Files are written only while the response stays under the cap: a result already over it
+  // gets none (they would be dropped below anyway, after costing their full size in memory).
   for (const v1::OutputFormat f : v.formats) {
+    if (response->ByteSizeLong() > config_.limits.maxResponseBytes) break;
     io::OutputFormat format{};
     ioFormat(f, &format);
     io::WriteOptions wo;

@@ -42,8 +42,11 @@ class WorkPool {
   ~WorkPool();
   WorkPool(const WorkPool&) = delete;
   WorkPool& operator=(const WorkPool&) = delete;
-  /// False (job not taken) when the queue is full or the pool is stopping.
-  bool submit(std::function<void()> job);
+  /// False (job not taken) when the queue is full or the pool is stopping. `abandoned` says
+  /// whether the job's call has been given up by its client (cancelled, past its deadline): when
+  /// the queue is full, such queued jobs are run at once on the caller's thread (they only
+  /// answer CANCELLED / DEADLINE_EXCEEDED) so that they never hold the slot of a live request.
+  bool submit(std::function<void()> job, std::function<bool()> abandoned = {});
   /// Jobs queued or running.
   std::size_t load() const { return load_.load(); }
   int threads() const { return static_cast<int>(workers_.size()); }
@@ -54,7 +57,11 @@ class WorkPool {
   void loop();
   mutable std::mutex mu_;
   std::condition_variable cv_;
-  std::deque<std::function<void()>> queue_;
+  struct Queued {
+    std::function<void()> job;
+    std::function<bool()> abandoned;
+  };
+  std::deque<Queued> queue_;
   std::vector<std::thread> workers_;
   std::size_t maxQueue_;
   bool stopping_ = false;
@@ -110,11 +117,12 @@ class IntersectorService final : public v1::Intersector::CallbackService {
   grpc::ServerUnaryReactor* GetInfo(grpc::CallbackServerContext* context, const v1::GetInfoRequest* request,
                                     v1::GetInfoResponse* response) override;
 
-  /// Validates and intersects one pair, filling `response` (result and files). Never throws.
-  /// On failure returns the status (with `errorField` set to the offending field, if any).
-  grpc::Status process(grpc::CallbackServerContext* context, const v1::IntersectRequest& request,
-                       v1::IntersectResponse* response, CancellationToken& token, std::string* errorField,
-                       const std::string& id);
+  /// Checks a request before it is queued (so a bad one never waits for a worker). On failure
+  /// returns the status, with `errorField` set to the offending field.
+  grpc::Status validate(const v1::IntersectRequest& request, ValidatedRequest* out, std::string* errorField) const;
+  /// Intersects one validated pair, filling `response` (result and files). Never throws.
+  grpc::Status process(grpc::CallbackServerContext* context, const ValidatedRequest& request,
+                       v1::IntersectResponse* response, CancellationToken& token, const std::string& id);
   /// One log line on stderr (log.hpp): method, id, sizes (degrees, bytes), status, ms (arrival to
   /// answer) and queue_ms (arrival until a worker took it).
   void logRequest(const char* method, const std::string& id, const std::string& peer,

@@ -4,6 +4,7 @@
 // past, it gets RESOURCE_EXHAUSTED naming the limit, and the server keeps serving.
 // (request_id 128/129 bytes, the tolerance floor and the response cap are in bad_requests_test.cpp
 // and lifecycle_test.cpp.)
+#include <cmath>
 #include <future>
 
 #include "server/server_process.hpp"
@@ -187,6 +188,72 @@ TEST(Limits, QueueAtAndOnePast) {
   EXPECT_TRUE(slowCode == grpc::StatusCode::OK || slowCode == grpc::StatusCode::DEADLINE_EXCEEDED);
   EXPECT_EQ(queued.get(), grpc::StatusCode::OK) << "the one waiting request is served";
   expectStillServing(server);
+}
+
+// Found by the soak (server/bench/soak.sh, FLOOD=1): calls whose clients gave up (1 ms deadlines)
+// held queue slots until a worker popped them, so live requests were refused as busy; and invalid
+// requests waited for a worker before they were checked. Now: with the one worker busy and the
+// queue full of abandoned calls, a live request is still queued and served, and an invalid one is
+// answered INVALID_ARGUMENT at once, whatever the queue.
+TEST(Limits, AbandonedCallsDoNotHoldQueueSlotsAndBadRequestsDoNotQueue) {
+  ServerProcess server({"--threads", "1", "--max-queue", "2"});
+  const auto hard = zonotrace::readCaseFile(casePath("egg-crate-ill-conditioned"));
+  auto running = std::async(std::launch::async, [&] {
+    v1::IntersectResponse resp;
+    return callIntersect(*server.stub(), requestFromCase(hard, "slow"), &resp, std::chrono::milliseconds(4000))
+        .error_code();
+  });
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < until) {
+    v1::GetInfoResponse info;
+    grpc::ClientContext ctx;
+    if (server.stub()->GetInfo(&ctx, {}, &info).ok() && info.active_requests() == 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  // Abandoned calls: 20 ms deadlines, sent while the worker is busy (they fill the queue, then expire).
+  std::vector<std::future<grpc::StatusCode>> dead;
+  for (int i = 0; i < 6; ++i)
+    dead.push_back(std::async(std::launch::async, [&, i] {
+      v1::IntersectResponse resp;
+      return callIntersect(*server.stub(), planesAtDegree(1, 1, "dead-" + std::to_string(i)), &resp,
+                           std::chrono::milliseconds(20))
+          .error_code();
+    }));
+  for (auto& d : dead) {
+    const grpc::StatusCode c = d.get();
+    EXPECT_TRUE(c == grpc::StatusCode::DEADLINE_EXCEEDED || c == grpc::StatusCode::RESOURCE_EXHAUSTED) << c;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  v1::IntersectRequest bad = planesAtDegree(1, 1, "bad");
+  bad.mutable_a()->set_points(0, std::nan(""));
+  v1::IntersectResponse resp;
+  const auto t0 = std::chrono::steady_clock::now();
+  const grpc::Status badStatus = callIntersect(*server.stub(), bad, &resp, std::chrono::seconds(30));
+  const double badMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(badStatus.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << badStatus.error_message();
+  EXPECT_LT(badMs, 1000) << "an invalid request is answered before it queues";
+  const grpc::Status live = callIntersect(*server.stub(), planesAtDegree(1, 1, "live"), &resp, std::chrono::seconds(30));
+  EXPECT_TRUE(live.ok()) << "a live request behind abandoned ones must be queued, not refused: " << live.error_message();
+  EXPECT_EQ(resp.result().status(), "complete");
+  running.get();
+  expectStillServing(server);
+}
+
+// A result larger than --max-response-bytes gets no output files (the server stops writing them
+// once the response is over the cap, instead of building them only to drop them): the answer is
+// the clean incomplete one, under the cap.
+TEST(Limits, FilesAreNotWrittenForAResultOverTheResponseCap) {
+  ServerProcess server({"--max-response-bytes", "2000", "--log-format", "json"});
+  const auto c = zonotrace::readCaseFile(casePath("sphere-band-vs-tilted-plane"));
+  v1::IntersectRequest req = requestFromCase(c, "over-cap");
+  req.mutable_options()->add_formats(v1::OUTPUT_FORMAT_VTP);
+  req.mutable_options()->set_with_surfaces(true);
+  v1::IntersectResponse resp;
+  ASSERT_TRUE(callIntersect(*server.stub(), req, &resp).ok());
+  EXPECT_EQ(resp.result().status(), "incomplete");
+  EXPECT_NE(resp.result().status_reason().find("--max-response-bytes"), std::string::npos);
+  EXPECT_EQ(resp.files_size(), 0);
+  EXPECT_LE(resp.ByteSizeLong(), 2000u);
 }
 
 }  // namespace
