@@ -10,6 +10,13 @@
 #include <vector>
 
 #include "targets.hpp"
+#ifdef ZT_FUZZ_HAVE_REQUEST
+#include <unistd.h>
+
+#include <sstream>
+
+#include "zonotrace/io/write.hpp"
+#endif
 
 namespace {
 
@@ -41,4 +48,44 @@ TEST(FuzzRegression, Step) { runAll("step", zonotrace::fuzz::step); }
 #endif
 #ifdef ZT_FUZZ_HAVE_REQUEST
 TEST(FuzzRegression, Request) { runAll("request", zonotrace::fuzz::request); }
+#endif
+
+#ifdef ZT_FUZZ_HAVE_REQUEST
+// The request finding, deterministically: an incomplete result cut by its 0.2 s time limit held
+// a curve with one vertex, and the .vtp writer made a one-point VTK line cell, on which
+// vtkXMLPolyDataWriter dereferenced null (SEGV in vtkPolyData::GetCellType). Every writer must
+// take curves and overlap outlines of one and of zero points.
+TEST(FuzzRegression, WritersTakeOneAndZeroPointCurves) {
+  zonotrace::IntersectionResult r;
+  r.status = zonotrace::ResultStatus::Incomplete;
+  r.statusReason = "time limit";
+  r.curves.resize(3);
+  r.curves[0].points = {{0.5, 0.5, 0}};
+  r.curves[0].uvA = {{0.5, 0.5}};
+  r.curves[0].stB = {{0.25, 0.5}};
+  r.curves[1].closed = true;
+  r.curves[1].points = {{0.1, 0.1, 0}};
+  r.curves[1].uvA = {{0.1, 0.1}};
+  r.curves[1].stB = {{0.1, 0.2}};
+  r.overlaps.resize(2);
+  r.overlaps[0].uvA = {{0.3, 0.3}};
+  r.overlaps[0].stB = {{0.3, 0.3}};
+  const zonotrace::BezierPatch a(1, 1, {{0, 0, 0}, {0, 1, 0}, {1, 0, 0}, {1, 1, 0}});
+  zonotrace::io::WriteOptions wo;
+  wo.withSurfaces = true;
+  wo.withParameterPlanes = true;
+  wo.a = &a;
+  wo.b = &a;
+  for (const auto f : {zonotrace::io::OutputFormat::Json, zonotrace::io::OutputFormat::Gltf, zonotrace::io::OutputFormat::Glb,
+                       zonotrace::io::OutputFormat::Vtp}) {
+    std::ostringstream os;
+    EXPECT_NO_THROW(zonotrace::io::write(r, f, wo, os)) << zonotrace::io::toString(f);
+    EXPECT_FALSE(os.str().empty()) << zonotrace::io::toString(f);
+  }
+  const auto dir = std::filesystem::temp_directory_path() / ("zt-fuzz-vtm-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  EXPECT_NO_THROW(zonotrace::io::writeFile(r, wo, (dir / "short.vtm").string()));  // vtm: a file and its pieces
+  EXPECT_TRUE(std::filesystem::exists(dir / "short.vtm"));
+  std::filesystem::remove_all(dir);
+}
 #endif

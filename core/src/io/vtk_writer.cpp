@@ -93,6 +93,24 @@ void checkCurves(const IntersectionResult& r) {
   }
 }
 
+/// Appends the line cell of the n points from `first` (closed: back to the first); false when
+/// n = 0 (no cell: the caller adds no cell data either). VTK line cells need two points: a
+/// one-point cell made vtkXMLPolyDataWriter dereference null in GetCellType (fuzz finding: an
+/// incomplete result stopped by its time limit held a one-vertex curve), so a single point is a
+/// zero-length segment.
+bool insertPolyline(vtkCellArray* lines, vtkIdType first, vtkIdType n, bool closed) {
+  if (n == 0) return false;
+  if (n == 1) {
+    const vtkIdType ids[2] = {first, first};
+    lines->InsertNextCell(2, ids);
+    return true;
+  }
+  lines->InsertNextCell(n + (closed ? 1 : 0));
+  for (vtkIdType k = 0; k < n; ++k) lines->InsertCellPoint(first + k);
+  if (closed) lines->InsertCellPoint(first);
+  return true;
+}
+
 std::string joinEnds(const std::vector<std::string>& ends) {
   std::string s;
   for (const auto& e : ends) s += (s.empty() ? "" : " ") + e;
@@ -126,10 +144,7 @@ vtkSmartPointer<vtkPolyData> curvesPolyData(const IntersectionResult& r) {
       curveId->InsertNextValue(static_cast<int>(i));
     }
     const auto n = static_cast<vtkIdType>(c.points.size());
-    const bool repeat = c.closed && n >= 2;
-    lines->InsertNextCell(n + (repeat ? 1 : 0));
-    for (vtkIdType k = 0; k < n; ++k) lines->InsertCellPoint(first + k);
-    if (repeat) lines->InsertCellPoint(first);
+    if (!insertPolyline(lines, first, n, c.closed)) continue;
     closedL->InsertNextValue(c.closed ? 1 : 0);
     tangL->InsertNextValue(c.tangential ? 1 : 0);
     kindL->InsertNextValue(kCurve);
@@ -184,11 +199,7 @@ vtkSmartPointer<vtkPolyData> parameterPlanePolyData(const IntersectionResult& r,
       points->InsertNextPoint(p[0], p[1], 0.0);
       curveId->InsertNextValue(id);
     }
-    const auto n = static_cast<vtkIdType>(pts.size());
-    const bool repeat = closed && n >= 2;
-    lines->InsertNextCell(n + (repeat ? 1 : 0));
-    for (vtkIdType k = 0; k < n; ++k) lines->InsertCellPoint(first + k);
-    if (repeat) lines->InsertCellPoint(first);
+    if (!insertPolyline(lines, first, static_cast<vtkIdType>(pts.size()), closed)) return;
     kindL->InsertNextValue(kind);
     itemL->InsertNextValue(item);
   };
