@@ -3,7 +3,7 @@
 // isolated points in one Points call, and the highlighted item drawn again on top as a fat line.
 // Renders on demand only (orbit, resize, highlight): an idle page costs nothing.
 import {
-  AmbientLight, BufferAttribute, BufferGeometry, Color, DirectionalLight, DoubleSide, Float32BufferAttribute,
+  AmbientLight, Box3, BufferAttribute, BufferGeometry, Color, DirectionalLight, DoubleSide, Float32BufferAttribute,
   LineBasicMaterial, LineSegments, Mesh, MeshLambertMaterial, PerspectiveCamera, Points, PointsMaterial,
   Raycaster, Scene, Sphere, Vector2, Vector3, WebGLRenderer,
 } from 'three';
@@ -12,15 +12,17 @@ import { Line2 } from 'three/examples/jsm/lines/Line2.js';
 import { LineGeometry } from 'three/examples/jsm/lines/LineGeometry.js';
 import { LineMaterial } from 'three/examples/jsm/lines/LineMaterial.js';
 import { HIGHLIGHT, KIND_COLOURS } from './palette.js';
+import { simplifyIndices } from './simplify.js';
 
 const PICK_PIXELS = 6;   // how close (in pixels) the pointer must come to a curve to hover it
+const DRAW_TOLERANCE = 2e-4;   // of the model size: what the drawn (not the stored) curves may deviate
 
 export class View3D {
   constructor(container, data, items) {
     this.container = container;
     this.items = items;
     this.highlighted = null;   // id of the highlighted item (read by the tests through window.__viewer)
-    this.renderer = new WebGLRenderer({ antialias: true });
+    this.renderer = new WebGLRenderer({ antialias: false });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
     this.renderer.setClearColor(0xffffff, 1);
     container.appendChild(this.renderer.domElement);
@@ -37,7 +39,7 @@ export class View3D {
     this.controls.addEventListener('change', () => this.requestRender());
 
     this.surfaces = data.surfaces.map((s) => this.addSurface(s));
-    this.buildLines();
+    this.buildLines(DRAW_TOLERANCE * (data.size || 1));
     this.buildPoints();
     this.overlayMaterial = new LineMaterial({ color: HIGHLIGHT, linewidth: 4, depthTest: false, transparent: true });
     this.overlay = null;
@@ -69,28 +71,29 @@ export class View3D {
   }
 
   /** Curves, overlap outlines and unresolved outlines: vertex pairs, one colour per vertex. */
-  buildLines() {
+  buildLines(tolerance) {
     const itemIndex = new Map(this.items.map((it, i) => [it, i]));
     const lineItems = this.items.filter((it) => it.type !== 'point' && it.xyz.length >= 3);
-    let vertexCount = 0;
-    for (const it of lineItems) vertexCount += it.xyz.length / 3;
+    const kept = lineItems.map((it) => simplifyIndices(it.xyz, tolerance));
+    const vertexCount = kept.reduce((s, k) => s + k.length, 0);
     const positions = new Float32Array(vertexCount * 3);
     const colours = new Float32Array(vertexCount * 3);
-    this.vertexItem = new Int32Array(vertexCount);      // vertex -> index in this.items
-    this.itemSegments = new Map();                      // item id -> [first vertex, count, closed]
+    this.vertexItem = new Int32Array(vertexCount);      // drawn vertex -> index in this.items
+    this.itemSegments = new Map();                      // item id -> [first drawn vertex, count, closed]
+    this.storedVertices = lineItems.reduce((s, it) => s + it.xyz.length / 3, 0);
     const colour = new Color();
     let v = 0;
-    for (const it of lineItems) {
-      const n = it.xyz.length / 3;
-      positions.set(it.xyz, v * 3);
+    lineItems.forEach((it, j) => {
+      const keep = kept[j];
       colour.set(KIND_COLOURS[it.kind]);
-      for (let k = 0; k < n; ++k) {
+      keep.forEach((src, k) => {
+        positions.set([it.xyz[3 * src], it.xyz[3 * src + 1], it.xyz[3 * src + 2]], (v + k) * 3);
         colours.set([colour.r, colour.g, colour.b], (v + k) * 3);
         this.vertexItem[v + k] = itemIndex.get(it);
-      }
-      this.itemSegments.set(it.id, [v, n, it.closed]);
-      v += n;
-    }
+      });
+      this.itemSegments.set(it.id, [v, keep.length, it.closed]);
+      v += keep.length;
+    });
     const geometry = new BufferGeometry();
     geometry.setAttribute('position', new BufferAttribute(positions, 3));
     geometry.setAttribute('color', new BufferAttribute(colours, 3));
@@ -175,7 +178,9 @@ export class View3D {
       const bonus = hit.object === this.points ? 0.5 * perPixel * PICK_PIXELS : 0;   // points are small targets
       if (off - bonus < bestDist) {
         bestDist = off - bonus;
-        best = hit.object === this.points ? this.items[this.pointItems[hit.index]] : this.items[this.vertexItem[hit.index]];
+        // Points report the vertex; lines the position in the index buffer (three's Line.raycast).
+        best = hit.object === this.points ? this.items[this.pointItems[hit.index]]
+          : this.items[this.vertexItem[this.lines.geometry.index.getX(hit.index)]];
       }
     }
     return best ? best.id : null;
@@ -193,20 +198,22 @@ export class View3D {
 
   /** Frames what is drawn (visible items and surfaces), keeping the viewing direction. */
   fit() {
-    const pts = [];
-    for (const it of this.items) if (this.visible.has(it.id)) for (let k = 0; k + 2 < it.xyz.length; k += 3) pts.push(new Vector3(it.xyz[k], it.xyz[k + 1], it.xyz[k + 2]));
-    for (const m of this.surfaces) {
-      if (!m.visible) continue;
-      m.geometry.computeBoundingSphere();
-      const s = m.geometry.boundingSphere;
-      pts.push(s.center.clone().addScalar(s.radius), s.center.clone().addScalar(-s.radius));
+    const box = new Box3();
+    const p = new Vector3();
+    for (const it of this.items) {
+      if (!this.visible.has(it.id)) continue;
+      for (let k = 0; k + 2 < it.xyz.length; k += 3) box.expandByPoint(p.set(it.xyz[k], it.xyz[k + 1], it.xyz[k + 2]));
     }
-    const sphere = pts.length ? new Sphere().setFromPoints(pts) : new Sphere(new Vector3(), 1);
+    for (const m of this.surfaces) if (m.visible) box.expandByObject(m);
+    const sphere = box.isEmpty() ? new Sphere(new Vector3(), 1) : box.getBoundingSphere(new Sphere());
     const radius = Math.max(sphere.radius, 1e-6);
     const dir = this.camera.position.clone().sub(this.controls.target);
     if (dir.lengthSq() === 0) dir.set(1.0, -1.4, 0.9);
     dir.normalize();
-    const dist = radius / Math.sin((this.camera.fov * Math.PI) / 360) * 1.05;
+    // The sphere fits the narrower of the two fields of view.
+    const halfV = (this.camera.fov * Math.PI) / 360;
+    const half = Math.min(halfV, Math.atan(Math.tan(halfV) * this.camera.aspect));
+    const dist = (radius / Math.sin(half)) * 1.02;
     this.controls.target.copy(sphere.center);
     this.camera.position.copy(sphere.center).addScaledVector(dir, dist);
     this.camera.near = dist / 100;
@@ -240,8 +247,8 @@ export class View3D {
     if (this.frameHook) this.frameHook();
   }
 
-  /** Sum of drawn line vertices (the page's size for the frame-time measurement). */
+  /** Line vertices: stored in the data, and drawn after simplification (for the frame-time report). */
   vertexCount() {
-    return this.vertexItem.length;
+    return { stored: this.storedVertices, drawn: this.vertexItem.length };
   }
 }
