@@ -13,9 +13,9 @@
 #              -> CANCELLED (or OK when the answer came first)
 # valid and invalid are closed loops (each stream waits for its answer); the open-loop kinds are paced:
 # oversized 100 req/s, deadline 20 req/s, cancel about 8 req/s. FLOOD=1 drops the pacing (every stream
-# as fast as it can). With FLOOD=1 the server currently fails: requests whose client has already given
-# up (1 ms deadline, cancel) keep their --max-queue slot until a worker pops them, so the queue fills
-# and valid requests get RESOURCE_EXHAUSTED "server busy" (see bench/README.md, "Soak").
+# as fast as it can). FLOOD=1 failed before 8866714: requests whose client had given up (1 ms deadline,
+# cancel) kept their --max-queue slot until a worker popped them, so valid requests got
+# RESOURCE_EXHAUSTED "server busy"; now it passes (see bench/README.md, "Soak").
 # Every 10 s it samples the server's RSS (/proc/PID/status VmRSS) and open fds (/proc/PID/fd) into
 # rss_fds.csv. At the end: per-kind status counts, p50/p99 latency per window (WINDOW s, default 60,
 # 10 for runs under 300 s) and a plot (RSS, fds, p99 over time) to PLOT (default bench/soak.png).
