@@ -78,7 +78,9 @@ EdgeTouchCase make(std::mt19937_64& rng, Touch touch) {
   c.point = p;
   c.a = rng() % 3 == 0 ? planeOver(0, 1, 0, 1)  // the point on A's boundary too
                        : planeOver(-dyadic(4, 32), 1 + dyadic(4, 32), -dyadic(4, 32), 1 + dyadic(4, 32));
-  c.what = std::string(touch == Touch::Outside ? "outside" : touch == Touch::Inside ? "inside" : "corner") +
+  const bool swapAB = rng() % 2;  // the touched edge on A's side or on B's
+  if (swapAB) std::swap(c.a, c.b);
+  c.what = std::string(swapAB ? "A/B swapped, " : "") + std::string(touch == Touch::Outside ? "outside" : touch == Touch::Inside ? "inside" : "corner") +
            " c=(" + std::to_string(cx) + "," + std::to_string(cy) + ") r2=" + std::to_string(r2) +
            (swapXY ? " swapped" : "");
   return c;
