@@ -63,7 +63,7 @@ target_sources(zonotrace PRIVATE ${ZT_VIEWER_PAGE_CPP})
 if(ZT_BUILD_TESTS)
   set(_zt_viewer_checks counts hover screenshot frametime serve)
   if(TARGET zonotrace_batch)
-    list(APPEND _zt_viewer_checks scene)   # a batch .glb scene of tests/data/step/linkrods.step
+    list(APPEND _zt_viewer_checks scene)   # a batch .glb scene: tests/data/step/screw.step vs a moved copy
   endif()
   foreach(_check ${_zt_viewer_checks})
     add_test(NAME Viewer.${_check}

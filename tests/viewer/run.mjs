@@ -2,6 +2,7 @@
 // (nothing is downloaded). Registered with ctest by tools/CMakeLists.txt, one ctest per check:
 //   node tests/viewer/run.mjs --zonotrace BIN --out DIR CHECK
 // CHECK: counts | hover | screenshot | frametime | serve | scene   (--update-reference: rewrite the PNG)
+//        picture: writes docs/viewer.png (the README's picture; not a test)
 // Missing chromium or node modules make a check FAIL (exit 1), never skip: scripts/setup installs both.
 import { execFileSync, spawn } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, statSync, writeFileSync } from 'node:fs';
@@ -242,26 +243,30 @@ const checks = {
   },
 
   // A batch scene (.glb): face pairs listed, one pair isolated, counts as the job's records say.
+  // screw.step against a moved copy (the README's picture): 12 face pairs with curves, a few seconds.
   async scene() {
-    const glb = join(out, 'linkrods.glb');
-    if (!existsSync(glb)) {
-      try { execFileSync(zonotrace, ['batch', join(repo, 'tests', 'data', 'step', 'linkrods.step'), '--progress', 'none', '-o', glb], { stdio: 'ignore' }); }
-      catch (e) { if (!existsSync(glb)) throw e; }   // exit 2 (some pair incomplete) still writes the scene
-    }
+    const glb = join(out, 'screw.glb');
+    const transform = '0.9444958633781813,-0.3185433245058237,0.08035990588771037,2.1,0.32494764796218734,0.9418273952713629,' +
+      '-0.08584977344292881,1.3,-0.04833828860589183,0.1071975182974745,0.9930619829222727,3.7';
+    try {
+      execFileSync(zonotrace, ['batch', join(repo, 'tests', 'data', 'step', 'screw.step'), '--transform-b', transform,
+                               '--progress', 'none', '-o', glb], { stdio: 'ignore' });
+    } catch (e) { if (!existsSync(glb)) throw e; }   // exit 2 (some pair incomplete) still writes the scene
     const records = readFileSync(`${glb}.jsonl`, 'utf8').trim().split('\n').map((l) => JSON.parse(l)).filter((x) => x.face_a !== undefined);
-    const drawn = records.filter((x) => (x.result?.curves?.length ?? 0) + (x.result?.isolated_points?.length ?? 0) > 0);
+    const drawnCurves = (x) => (x.curves ?? []).filter((c) => c.points.length).length;
+    const drawn = records.filter((x) => drawnCurves(x) + (x.isolated_points?.length ?? 0) > 0);
     const want = {
-      curves: drawn.reduce((s, x) => s + x.result.curves.filter((c) => c.points.length).length, 0),
-      points: drawn.reduce((s, x) => s + x.result.isolated_points.length, 0),
+      curves: drawn.reduce((s, x) => s + drawnCurves(x), 0),
+      points: drawn.reduce((s, x) => s + (x.isolated_points?.length ?? 0), 0),
       pairs: drawn.length,
     };
-    const html = page(glb, 'linkrods');
+    const html = page(glb, 'screw');
     const { p, problems } = await open(fileUrl(html), { width: 1280, height: 800 });
-    expectCounts(await shown(p), want, 'linkrods.glb scene');
+    expectCounts(await shown(p), want, 'screw.glb scene');
     expect(problems.length === 0, `scene: no console errors ${problems.join('; ')}`);
     const b = await p.evaluate(() => window.__viewer.benchmark(60));
     const n = await p.evaluate(() => ({ curves: window.__viewer.data.curves.length, vertices: window.__viewer.lineVertices(), surfaces: window.__viewer.data.surfaces.length }));
-    console.log(`frametime linkrods scene: ${n.curves} curves, ${n.vertices.stored} vertices (${n.vertices.drawn} drawn), ${n.surfaces} faces, page ${statSync(html).size} bytes: ` +
+    console.log(`frametime screw scene: ${n.curves} curves, ${n.vertices.stored} vertices (${n.vertices.drawn} drawn), ${n.surfaces} faces, page ${statSync(html).size} bytes: ` +
       `render ${b.renderMean.toFixed(2)} ms/frame mean, p95 ${b.renderP95.toFixed(2)}`);
     if (want.pairs > 0) {
       await p.select('#pair', '0');
@@ -271,6 +276,18 @@ const checks = {
     }
     await p.close();
   },
+};
+
+// The README's picture: egg-crate-loops with both patches, one loop hovered.
+checks.picture = async () => {
+  const name = 'egg-crate-loops';
+  const { p } = await open(fileUrl(page(result(name), `${name}-picture`, '--case', join(cases, `${name}.json`))), { width: 1200, height: 640 });
+  const at = await p.evaluate(() => window.__viewer.screenPoint('view3d', 'c5'));
+  await p.mouse.move(at.x, at.y);
+  await frames(p, 3);
+  const png = join(repo, 'docs', 'viewer.png');
+  writeFileSync(png, PNG.sync.write(PNG.sync.read(await p.screenshot({ type: 'png' })), { colorType: 2 }));
+  console.log(`wrote ${png} (${statSync(png).size} bytes)`);
 };
 
 if (!checks[check]) fail(`unknown check '${check}'`);

@@ -47,7 +47,7 @@ export function describe(item, data) {
   const status = pair ? pair.status : data.status;
   const lines = [];
   if (item.type === 'curve') {
-    lines.push(`curve ${item.index}  (${item.kind}${item.closed ? ', closed loop' : ', open'})`);
+    lines.push(`curve ${item.index}  (${item.kind === 'closed' ? 'closed loop' : `${item.kind}, ${item.closed ? 'closed loop' : 'open'}`})`);
     lines.push(`length    ${formatNumber(item.length)}`);
     lines.push(`vertices  ${item.vertices}`);
     lines.push(`ends      ${item.ends.length ? item.ends.join(', ') : '— (closed)'}`);
