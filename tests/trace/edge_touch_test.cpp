@@ -7,7 +7,8 @@
 // circle touches the edge in the input itself, not only in the construction; rounding cannot turn
 // the touching point into a short arc or a miss. Truth is analytic. The plane A is z = 0 over a
 // random dyadic rectangle that contains B's square strictly (so the point is inside A), or B's
-// own square (so it is on both boundaries).
+// own square (so it is on both boundaries). Half the pairs are then moved by a random rigid motion
+// (inexact input: the touching point within rounding), which must give the same kinds.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -86,6 +87,36 @@ EdgeTouchCase make(std::mt19937_64& rng, Touch touch) {
   return c;
 }
 
+/// The pair and the touching point moved by a random rigid motion (rotation from a normalised
+/// Gaussian quaternion, translation in [−3, 3]³): the input is no longer exact, the touching point
+/// is one within rounding (a miss or a sub-ulp arc at most), which must still come out as a point.
+void moveRigidly(EdgeTouchCase& c, std::mt19937_64& rng) {
+  std::normal_distribution<double> g;
+  double w = g(rng), x = g(rng), y = g(rng), z = g(rng);
+  const double n = std::sqrt(w * w + x * x + y * y + z * z);
+  w /= n, x /= n, y /= n, z /= n;
+  const double R[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)},
+                          {2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)},
+                          {2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)}};
+  std::uniform_real_distribution<double> t(-3, 3);
+  const Vec3 shift{t(rng), t(rng), t(rng)};
+  const auto move = [&](const Vec3& p) {
+    Vec3 q{};
+    for (std::size_t i = 0; i < 3; ++i) q[i] = R[i][0] * p[0] + R[i][1] * p[1] + R[i][2] * p[2] + shift[i];
+    return q;
+  };
+  const auto movePatch = [&](const BezierPatch& b) {
+    std::vector<Vec3> pts;
+    for (int i = 0; i <= b.degreeU(); ++i)
+      for (int j = 0; j <= b.degreeV(); ++j) pts.push_back(move(b.point(i, j)));
+    return BezierPatch(b.degreeU(), b.degreeV(), pts);
+  };
+  c.a = movePatch(c.a);
+  c.b = movePatch(c.b);
+  c.point = move(c.point);
+  c.what += " moved";
+}
+
 double dist(const Vec3& x, const Point3& y) {
   return std::hypot(x[0] - y[0], x[1] - y[1], x[2] - y[2]);
 }
@@ -93,9 +124,10 @@ double dist(const Vec3& x, const Point3& y) {
 TEST(EdgeTouch, RandomCirclesTouchingAnEdgeHaveTheRightKind) {
   std::mt19937_64 rng(20261215);
   int n = 0;
-  for (int k = 0; k < 60; ++k) {
+  for (int k = 0; k < 120; ++k) {
     const Touch touch = static_cast<Touch>(k % 3);
-    const EdgeTouchCase c = make(rng, touch);
+    EdgeTouchCase c = make(rng, touch);
+    if (k >= 60) moveRigidly(c, rng);
     SCOPED_TRACE(c.what);
     IntersectOptions o;
     o.tolerance = 1e-6;
@@ -116,7 +148,7 @@ TEST(EdgeTouch, RandomCirclesTouchingAnEdgeHaveTheRightKind) {
     }
     ++n;
   }
-  EXPECT_EQ(n, 60);
+  EXPECT_EQ(n, 120);
 }
 
 }  // namespace

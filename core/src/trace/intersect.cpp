@@ -146,7 +146,8 @@ class Tracer {
     for (int round = 0; round < kVerifyRounds; ++round) {
       drainQueue();
       if (stopped) break;
-      // Verification against the final output.
+      // Verification against the final output (points of zero size first written as points).
+      pointsFromPointLikeCurves();
       refreshCover();
       bool requeued = false;
       for (std::size_t i = 0; i < leaves.size(); ++i) {
@@ -347,25 +348,48 @@ class Tracer {
   // along a collapsed edge at a pole or apex) is part of them: dropped. The spatial cover
   // certifies within (1 − 2 kRedundant)·tol, so every true point stays within tol of what is
   // written. (Whole duplicate branches never enter: addCurve rejects them before they count.)
-  // An open traced piece of zero extent (every vertex the same 3D point) is a point: a touching
-  // point on a domain edge, where the march leaves the domain at once and writes a one-vertex
-  // "curve". It becomes an isolated point (kept only if no curve passes within the tolerance),
-  // so the component has the kind the contract promises. The output covers the same set, so
-  // every explanation made against the curve holds for the point. (A piece of small but nonzero
-  // extent stays a curve: as a point it would cover less.)
+  // An open traced piece whose vertices all lie within half the tolerance of its middle vertex
+  // (diameter at most the tolerance) is, at that tolerance, a point: a touching point on a domain
+  // edge or a curve that only cuts a corner of the domain, where the march leaves at once and
+  // writes a one- or few-vertex "curve". It becomes an isolated point (kept only if no curve
+  // passes within the tolerance), so the component has the kind the contract promises. Done
+  // before each verification round: every explained leaf is then checked against the output
+  // with the point, so the cover stays proven. Closed loops keep their kind at any size.
   void pointsFromPointLikeCurves() {
-    std::vector<TracedCurve> kept;
-    for (auto& c : curves) {
-      bool pointLike = !c.closed && c.complete && !c.q.empty();
-      if (pointLike) {
+    std::vector<bool> pointLike(curves.size(), false);
+    bool any = false;
+    for (std::size_t i = 0; i < curves.size(); ++i) {
+      const TracedCurve& c = curves[i];
+      bool p = !c.closed && c.complete && !c.q.empty();
+      if (p) {
         const std::vector<Vec3> line = polyline3(c);
-        for (const Vec3& x : line) pointLike = pointLike && x == line.front();
+        const Vec3 mid = line[line.size() / 2];
+        for (const Vec3& x : line) p = p && norm(x - mid) <= 0.5 * opt.tolerance;
       }
-      if (pointLike) addIsolated(c.q.front());
-      else kept.push_back(std::move(c));
+      pointLike[i] = p;
+      any = any || p;
     }
-    if (kept.size() != curves.size()) coverDirty = true;
+    if (!any) return;
+    std::vector<TracedCurve> kept;
+    std::vector<std::size_t> newIndex(curves.size(), kNone);
+    for (std::size_t i = 0; i < curves.size(); ++i) {
+      if (pointLike[i]) {
+        addIsolated(curves[i].q[curves[i].q.size() / 2]);
+      } else {
+        newIndex[i] = kept.size();
+        kept.push_back(std::move(curves[i]));
+      }
+    }
     curves = std::move(kept);
+    coverDirty = true;
+    // Leaves name the curves running in their faces by index: renumber, and forget the removed
+    // ones (such a leaf then fails its verification and is decided again against the output).
+    for (LeafRecord& L : leaves) {
+      std::vector<std::size_t> carriers;
+      for (std::size_t ci : L.carriers)
+        if (ci < newIndex.size() && newIndex[ci] != kNone) carriers.push_back(newIndex[ci]);
+      L.carriers = std::move(carriers);
+    }
   }
 
   void dropRedundantCurves() {
@@ -401,7 +425,6 @@ class Tracer {
 
   void finish() {
     dropRedundantCurves();
-    pointsFromPointLikeCurves();
     // A march that stalled (a seed on a collapsed edge, where the metric is singular) is a gap in
     // the output only if its piece is not part of another curve: judged after the redundant
     // pieces are gone, so the order in which seeds were traced does not matter.
