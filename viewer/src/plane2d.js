@@ -2,6 +2,7 @@
 // filled, unresolved boxes outlined, curves and isolated points, the highlighted item on top.
 // Paths are rebuilt in pixels only on resize; a highlight or toggle only repaints.
 import { HIGHLIGHT, KIND_COLOURS } from './palette.js';
+import { simplifyIndices } from './simplify.js';
 
 const PICK_PIXELS = 6;
 const MARGIN = 14;
@@ -51,7 +52,9 @@ export class Plane2D {
     this.pixels = new Map();
     this.paths = new Map();
     for (const it of this.items) {
-      const px = it[this.which].map((p) => this.toPixel(p));
+      // Simplified to a quarter pixel: a canvas path of 100k points is slow to raster (and invisible).
+      const full = it[this.which].map((p) => this.toPixel(p));
+      const px = simplifyIndices(full.flat(), 0.25, 2).map((k) => full[k]);
       this.pixels.set(it.id, px);
       const path = new Path2D();
       px.forEach(([x, y], k) => (k ? path.lineTo(x, y) : path.moveTo(x, y)));
