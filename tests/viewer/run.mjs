@@ -57,7 +57,8 @@ function page(input, name, ...extra) {
 }
 function counts(jsonPath) {
   const r = JSON.parse(readFileSync(jsonPath, 'utf8'));
-  return { curves: r.curves.length, points: r.isolated_points.length, pairs: 1, overlaps: r.overlaps.length };
+  return { curves: r.curves.length, points: r.isolated_points.length, pairs: 1, overlaps: r.overlaps.length,
+           unresolved: r.unresolved?.length ?? 0 };
 }
 
 // ---- the browser -------------------------------------------------------------------------------------
@@ -91,7 +92,7 @@ function expect(ok, what) {
   if (!ok) failures += 1;
 }
 function expectCounts(ds, want, what) {
-  for (const k of ['curves', 'points', 'pairs', ...(want.overlaps !== undefined ? ['overlaps'] : [])])
+  for (const k of ['curves', 'points', 'pairs', 'overlaps', 'unresolved'].filter((key) => want[key] !== undefined))
     expect(String(want[k]) === ds[k], `${what}: ${k} shown ${ds[k]}, result has ${want[k]}`);
 }
 
@@ -113,11 +114,24 @@ const checks = {
       expectCounts(await shown(p), want, `${name}.json`);
       await p.close();
     }
+    // An incomplete result (work budget 300): its unresolved boxes are drawn and counted.
+    const incomplete = join(out, 'egg-crate-incomplete.json');
+    run('intersect', join(cases, 'egg-crate-loops.json'), '--budget', '300', '-o', incomplete);
+    const wantIncomplete = counts(incomplete);
+    expect(wantIncomplete.unresolved > 0, `budget 300 leaves ${wantIncomplete.unresolved} unresolved box pairs`);
+    {
+      const { p, problems } = await open(fileUrl(page(incomplete, 'egg-crate-incomplete', '--case', join(cases, 'egg-crate-loops.json'))));
+      expect(problems.length === 0, `incomplete page: no console errors ${problems.join('; ')}`);
+      expectCounts(await shown(p), wantIncomplete, 'egg-crate-incomplete.json');
+      await p.screenshot({ path: join(out, 'egg-crate-incomplete.png') });
+      await p.close();
+    }
     for (const name of ['steinmetz-cylinders', 'dome-apex-tangent']) {
       const glb = join(out, `${name}.glb`);
       run('intersect', join(cases, `${name}.json`), '--with-surfaces', '-o', glb);
       const want = counts(result(name));
-      delete want.overlaps;
+      delete want.overlaps;   // a .glb has their counts only, no polygons to draw
+      delete want.unresolved;
       const { p, problems } = await open(fileUrl(page(glb, `${name}-glb`)));
       expect(problems.length === 0, `${name}.glb page: no console errors ${problems.join('; ')}`);
       expectCounts(await shown(p), want, `${name}.glb`);
