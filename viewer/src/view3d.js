@@ -62,6 +62,7 @@ export class View3D {
     // depthWrite off: the curves behind a surface stay visible through it.
     const material = new MeshLambertMaterial({
       color: new Color(r, g, b), transparent: true, opacity: a, side: DoubleSide, depthWrite: false,
+      forceSinglePass: true,   // three draws transparent double-sided meshes twice otherwise: half the fill cost
     });
     const mesh = new Mesh(geometry, material);
     mesh.renderOrder = 1;
