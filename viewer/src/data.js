@@ -50,7 +50,7 @@ export function describe(item, data) {
     lines.push(`curve ${item.index}  (${item.kind === 'closed' ? 'closed loop' : `${item.kind}, ${item.closed ? 'closed loop' : 'open'}`})`);
     lines.push(`length    ${formatNumber(item.length)}`);
     lines.push(`vertices  ${item.vertices}`);
-    lines.push(`ends      ${item.ends.length ? item.ends.join(', ') : '— (closed)'}`);
+    lines.push(`ends      ${item.ends.length ? item.ends.join(', ') : item.closed ? '— (closed)' : 'not recorded in this file'}`);
   } else if (item.type === 'point') {
     lines.push(`isolated point ${item.index}`);
     lines.push(`at        ${item.xyz.map(formatNumber).join(', ')} (from origin)`);
