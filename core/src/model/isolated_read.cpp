@@ -57,6 +57,11 @@ double readerTimeLimit() {
 }  // namespace
 
 std::string readInChildProcess(const std::string& path, const std::string& reader, const std::function<std::string()>& read) {
+  if (const char* e = std::getenv("ZT_READER_IN_PROCESS"); e != nullptr && *e == '1') {  // debugging the reader (gdb)
+    const std::string bytes = read();
+    if (bytes.empty() || bytes[0] != 'O') throw ModelError(bytes.empty() ? path + ": " + reader + " failed" : bytes.substr(1));
+    return bytes.substr(1);
+  }
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0)
     throw ModelError(path + ": cannot start " + reader + " process (pipe: " + std::strerror(errno) + ")");

@@ -15,7 +15,8 @@ namespace zonotrace::model {
 /// payload is returned here) or 'E' + a ModelError message (thrown here). The child is killed
 /// after ZT_READER_TIMEOUT seconds (default 600). `reader` names it in errors ("OpenCASCADE's STEP
 /// reader"). Throws ModelError naming `path` for a crash (with the signal), a timeout, an exit
-/// without an answer.
+/// without an answer. ZT_READER_IN_PROCESS=1 runs `read` in this process instead (to debug a
+/// reader under gdb, or to compare: the answer is the same bytes).
 std::string readInChildProcess(const std::string& path, const std::string& reader, const std::function<std::string()>& read);
 
 }  // namespace zonotrace::model
