@@ -150,7 +150,9 @@ TEST_P(SplitCase, StitchedAnswerIsTheCaseAnswer) {
         const zt::BezierPatch pa = c.a.subPatch(ba), pb = c.b.subPatch(bb);
         ++pairIndex;
         if (zt::boxesDisjoint(zt::controlPointBox(pa), zt::controlPointBox(pb))) continue;
-        const zt::IntersectionResult r = zt::intersect(pa, pb, opts);
+        zt::IntersectOptions pieceOpts = opts;
+        pieceOpts.pointLikePiecesAsPoints = false;  // the pieces are joined by stitch()
+        const zt::IntersectionResult r = zt::intersect(pa, pb, pieceOpts);
         if (r.status != zt::ResultStatus::Complete) {
           ++incomplete;
           reason = r.statusReason;

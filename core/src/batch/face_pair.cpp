@@ -188,6 +188,7 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
     for (std::size_t pairIndex = 0; pairIndex < c.patchPairs.size(); ++pairIndex) {
       const auto [pa, pb] = c.patchPairs[pairIndex];
       IntersectOptions po = options;
+      po.pointLikePiecesAsPoints = false;  // pieces are joined across patches below (stitch)
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const bool outOfTime = options.timeLimit > 0 && elapsed >= options.timeLimit;
       const bool outOfWork = workUsed >= options.workBudget;

@@ -147,7 +147,7 @@ class Tracer {
       drainQueue();
       if (stopped) break;
       // Verification against the final output (points of zero size first written as points).
-      pointsFromPointLikeCurves();
+      if (opt.pointLikePiecesAsPoints) pointsFromPointLikeCurves();
       refreshCover();
       bool requeued = false;
       for (std::size_t i = 0; i < leaves.size(); ++i) {

@@ -66,6 +66,12 @@ struct IntersectOptions {
   /// (or its memory) without bound.
   std::size_t maxCurves = kMaxResultCurves;
   std::size_t maxVertices = kMaxResultVertices;
+  /// An open piece of diameter at most `tolerance` (a touching point on a domain edge, a curve
+  /// that only cuts a corner) is written as an isolated point: the kind of that component for this
+  /// patch pair. A caller that joins the pieces of several patch pairs (a face split at its knots,
+  /// where such a piece continues in the next patch) sets it false: the joined result keeps such
+  /// pieces as curves (turning a joined curve into a point afterwards would not be re-proven).
+  bool pointLikePiecesAsPoints = true;
 };
 
 /// The tolerance floor, relative to the patches' size: below kMinRelativeTolerance × D (D the
