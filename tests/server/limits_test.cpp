@@ -161,25 +161,13 @@ TEST(Limits, QueueAtAndOnePast) {
     v1::IntersectResponse resp;
     return callIntersect(*stub, slow, &resp, std::chrono::milliseconds(3000)).error_code();
   });
-  const auto busyUntil = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (std::chrono::steady_clock::now() < busyUntil) {  // wait until it runs
-    v1::GetInfoResponse info;
-    grpc::ClientContext ctx;
-    if (server.stub()->GetInfo(&ctx, {}, &info).ok() && info.active_requests() == 1) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
+  waitActive(server, 1);
   auto queued = std::async(std::launch::async, [&] {
     auto stub = server.stub();
     v1::IntersectResponse resp;
     return callIntersect(*stub, planesAtDegree(1, 1, "queued"), &resp, std::chrono::seconds(30)).error_code();
   });
-  const auto queuedUntil = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (std::chrono::steady_clock::now() < queuedUntil) {
-    v1::GetInfoResponse info;
-    grpc::ClientContext ctx;
-    if (server.stub()->GetInfo(&ctx, {}, &info).ok() && info.active_requests() == 2) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
+  waitActive(server, 2);
   v1::IntersectResponse resp;
   const grpc::Status third = callIntersect(*server.stub(), planesAtDegree(1, 1, "third"), &resp);
   EXPECT_EQ(third.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << third.error_message();
@@ -203,13 +191,7 @@ TEST(Limits, AbandonedCallsDoNotHoldQueueSlotsAndBadRequestsDoNotQueue) {
     return callIntersect(*server.stub(), requestFromCase(hard, "slow"), &resp, std::chrono::milliseconds(4000))
         .error_code();
   });
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (std::chrono::steady_clock::now() < until) {
-    v1::GetInfoResponse info;
-    grpc::ClientContext ctx;
-    if (server.stub()->GetInfo(&ctx, {}, &info).ok() && info.active_requests() == 1) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
+  waitActive(server, 1);
   // Abandoned calls: 20 ms deadlines, sent while the worker is busy (they fill the queue, then expire).
   std::vector<std::future<grpc::StatusCode>> dead;
   for (int i = 0; i < 6; ++i)

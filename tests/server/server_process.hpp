@@ -251,6 +251,18 @@ inline std::chrono::milliseconds waitIdle(ServerProcess& server, std::chrono::mi
   return std::chrono::milliseconds(-1);
 }
 
+/// Polls GetInfo until exactly `n` requests are running or queued (10 s at most); false on timeout.
+inline bool waitActive(ServerProcess& server, std::uint32_t n) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < until) {
+    v1::GetInfoResponse info;
+    grpc::ClientContext ctx;
+    if (server.stub()->GetInfo(&ctx, v1::GetInfoRequest{}, &info).ok() && info.active_requests() == n) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return false;
+}
+
 /// A tool from $HOME/go/bin, the PATH, or the env variable `envVar`; empty when missing.
 inline std::string findTool(const std::string& name, const char* envVar) {
   if (const char* e = std::getenv(envVar); e && *e) return e;

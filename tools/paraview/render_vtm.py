@@ -14,7 +14,7 @@ Only plain VTK is used (vtkmodules), so the same script runs with
     (use /usr/bin/python3, not pyenv's python3; Debian's VTK is GLX-only, so it needs an X server)
   - PyPI vtk (pip install vtk): python render_vtm.py x.vtm x.png   (EGL offscreen, no X needed)
   - ParaView's pvbatch:       xvfb-run -a pvbatch render_vtm.py x.vtm x.png  (its Python has vtkmodules)
-See /work/shared/STACK.md section 11.
+(Debian ships VTK 9.1 with GLX only: offscreen rendering needs Xvfb.)
 """
 import argparse
 import sys
