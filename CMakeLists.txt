@@ -9,6 +9,17 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
 endif()
 
+# --- issue 16: the Python module (pip install . -> pyproject.toml, scikit-build-core) -------------------
+# ZT_PYTHON builds only the libraries (core, io, and model + batch when OpenCASCADE, CGAL and OpenSubdiv
+# are found) and the nanobind module zonotrace._zonotrace (python/): no CLI, server, benchmarks or tests.
+option(ZT_PYTHON "Build the Python module only (libraries + python/; used by pip install .)" OFF)
+if(ZT_PYTHON)
+  set(ZT_BUILD_TESTS OFF)            # normal variables win over option() (CMP0077, NEW since 3.13)
+  set(ZT_BUILD_BENCH OFF)
+  set(ZT_BUILD_SERVER OFF)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)   # the static libraries end up in a shared module
+endif()
+# --- end issue 16 --------------------------------------------------------------------------------------
 option(ZT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(ZT_BUILD_TESTS "Build the test suite" ON)
 option(ZT_BUILD_BENCH "Build the benchmarks" ON)
@@ -44,6 +55,18 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel CommonMisc IOXML)
 find_package(OpenMesh CONFIG REQUIRED)   # no version argument: Debian ships no version file
+if(ZT_PYTHON)  # issue 16: model + batch only when their libraries are there
+  find_package(OpenCASCADE QUIET)
+  find_package(CGAL CONFIG QUIET)
+  find_path(OSD_INCLUDE_DIR opensubdiv/far/topologyRefiner.h)
+  find_library(OSD_CPU_LIBRARY osdCPU)
+  if(OpenCASCADE_FOUND AND CGAL_FOUND AND OSD_INCLUDE_DIR AND OSD_CPU_LIBRARY)
+    set(ZT_BUILD_BATCH ON)
+  else()
+    message(STATUS "zonotrace: OpenCASCADE/CGAL/OpenSubdiv not all found: the Python module has no Model/batch")
+    set(ZT_BUILD_BATCH OFF)
+  endif()
+endif()
 option(ZT_BUILD_BATCH "Build the batch job (STEP/subdivision models; OCCT, OpenSubdiv, CGAL)" ON)
 if(ZT_BUILD_BATCH)
   # core/src/model (OCCT STEP reader, OpenSubdiv Far, OpenMesh) and core/src/batch (CGAL box_intersection_d).
@@ -76,7 +99,11 @@ endif()
 set(ZT_CASES_DIR ${CMAKE_CURRENT_SOURCE_DIR}/tests/cases)
 
 add_subdirectory(core)
-add_subdirectory(tools)
+if(ZT_PYTHON)
+  add_subdirectory(python)
+else()
+  add_subdirectory(tools)
+endif()
 if(ZT_BUILD_SERVER AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/proto/CMakeLists.txt)
   add_subdirectory(proto)
   add_subdirectory(server)
