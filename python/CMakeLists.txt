@@ -15,3 +15,8 @@ if(TARGET zonotrace_batch)
   target_compile_definitions(_zonotrace PRIVATE ZT_PY_HAVE_BATCH=1)
 endif()
 install(TARGETS _zonotrace LIBRARY DESTINATION zonotrace)
+
+# Type stubs of the extension module (nanobind's stubgen imports the built module).
+nanobind_add_stub(_zonotrace_stub MODULE _zonotrace OUTPUT _zonotrace.pyi
+                  PYTHON_PATH $<TARGET_FILE_DIR:_zonotrace> DEPENDS _zonotrace)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/_zonotrace.pyi DESTINATION zonotrace)

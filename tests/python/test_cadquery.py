@@ -12,6 +12,7 @@ import cadquery as cq  # noqa: E402  (a dependency of the suite: scripts/setup i
 from OCP.BRep import BRep_Tool  # noqa: E402
 from OCP.BRepAdaptor import BRepAdaptor_Curve  # noqa: E402
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Section  # noqa: E402
+from OCP.BRepTools import BRepTools  # noqa: E402
 from OCP.GeomAPI import GeomAPI_ProjectPointOnCurve, GeomAPI_ProjectPointOnSurf  # noqa: E402
 from OCP.gp import gp_Pnt  # noqa: E402
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE  # noqa: E402
@@ -75,23 +76,46 @@ def test_vertices_on_both_surfaces_and_the_section(shapes, ours):
     assert len(edges) >= 4
     fa, fb = _faces(box.val().wrapped), _faces(cyl.val().wrapped)
     assert len(fa) == 26 and len(fb) == 3
-    curves = []
-    for e in edges:
+    curves, samples, owner = [], [], []
+    for k, e in enumerate(edges):
         c = BRepAdaptor_Curve(e)
-        curves.append((BRep_Tool.Curve_s(e, 0.0, 0.0), c.FirstParameter(), c.LastParameter()))
+        f, l = c.FirstParameter(), c.LastParameter()
+        curves.append(GeomAPI_ProjectPointOnCurve())
+        curves[-1].Init(BRep_Tool.Curve_s(e, 0.0, 0.0), f, l)
+        for t in np.linspace(f, l, 400):
+            p = c.Value(float(t))
+            samples.append((p.X(), p.Y(), p.Z()))
+            owner.append(k)
+    samples, owner = np.array(samples), np.array(owner)
     edge_tol = max(BRep_Tool.Tolerance_s(e) for e in edges)
+    projectors = {}
+
+    def on_surface(face, q):
+        if id(face) not in projectors:
+            u1, u2, v1, v2 = BRepTools.UVBounds_s(face)
+            proj = GeomAPI_ProjectPointOnSurf()
+            proj.Init(BRep_Tool.Surface_s(face), u1 - 1, u2 + 1, v1 - 1, v2 + 1)
+            projectors[id(face)] = proj
+        proj = projectors[id(face)]
+        proj.Perform(q)
+        return proj.LowerDistance() if proj.NbPoints() > 0 else np.inf
+
     n = 0
     for r in ours[0]:
-        sa, sb = BRep_Tool.Surface_s(fa[r["face_a"]]), BRep_Tool.Surface_s(fb[r["face_b"]])
+        face_a, face_b = fa[r["face_a"]], fb[r["face_b"]]
         for c in r["curves"]:
-            for p in c["points"]:
+            pts = np.array(c["points"])
+            nearest = owner[np.argmin(np.linalg.norm(samples[None, :, :] - pts[:, None, :], axis=2), axis=1)]
+            for p, k in zip(pts, nearest):
                 q = gp_Pnt(*p)
-                for s in (sa, sb):
-                    proj = GeomAPI_ProjectPointOnSurf(q, s)
-                    assert proj.NbPoints() > 0 and proj.LowerDistance() <= TOL, (r["face_a"], r["face_b"], p)
-                d = min(GeomAPI_ProjectPointOnCurve(q, g, f, l).LowerDistance()
-                        if GeomAPI_ProjectPointOnCurve(q, g, f, l).NbPoints() > 0 else np.inf
-                        for g, f, l in curves)
+                assert on_surface(face_a, q) <= TOL and on_surface(face_b, q) <= TOL, (r["face_a"], r["face_b"], p)
+                d = np.inf
+                for j in [k] + [j for j in range(len(curves)) if j != k]:  # the nearest edge first
+                    curves[j].Perform(q)
+                    if curves[j].NbPoints() > 0:
+                        d = min(d, curves[j].LowerDistance())
+                    if d <= TOL + 3 * edge_tol:
+                        break
                 assert d <= TOL + 3 * edge_tol, (p, d)
                 n += 1
     assert n > 100
