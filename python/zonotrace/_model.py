@@ -101,15 +101,27 @@ class Model:
 
 def _topods(shape: Any) -> Any:
     """The OCP TopoDS_Shape inside a CadQuery / build123d object."""
-    obj = shape
-    if hasattr(obj, "vals") and hasattr(obj, "toOCC"):  # cq.Workplane: the whole stack as one compound
-        obj = obj.toOCC() if callable(getattr(obj, "toOCC")) else obj
-    if hasattr(obj, "wrapped"):
-        obj = obj.wrapped
     try:
-        from OCP.TopoDS import TopoDS_Shape
+        from OCP.BRep import BRep_Builder
+        from OCP.TopoDS import TopoDS_Compound, TopoDS_Shape
     except ImportError as e:
         raise RuntimeError(f"Model.from_ocp needs the OCP wheel (pip install cadquery or build123d): {e}") from None
+    obj = shape
+    if callable(getattr(obj, "vals", None)):  # cq.Workplane: every shape on its stack
+        shapes = [v.wrapped for v in obj.vals() if isinstance(getattr(v, "wrapped", None), TopoDS_Shape)]
+        if not shapes:
+            raise ValueError("shape: the Workplane holds no shape")
+        if len(shapes) == 1:
+            obj = shapes[0]
+        else:
+            compound = TopoDS_Compound()
+            builder = BRep_Builder()
+            builder.MakeCompound(compound)
+            for s in shapes:
+                builder.Add(compound, s)
+            obj = compound
+    elif hasattr(obj, "wrapped"):  # cq.Shape, build123d Shape / Part
+        obj = obj.wrapped
     if not isinstance(obj, TopoDS_Shape) or obj.IsNull():
         raise ValueError(f"shape: expected a CadQuery/build123d shape or an OCP TopoDS_Shape, got {type(shape).__name__}")
     return obj

@@ -152,3 +152,16 @@ def test_section_near_our_curves(shapes, ours):
             worst = max(worst, d)
             assert d <= tol + 10 * TOL, (p.X(), p.Y(), p.Z(), d)
     assert worst > 0  # the comparison did run on distinct geometry
+
+
+def test_from_ocp_forms(shapes):
+    """A Workplane, a cq.Shape and a bare TopoDS_Shape give the same model; a Workplane of two solids
+    gives both (a compound)."""
+    box, _ = shapes
+    counts = {zonotrace.Model.from_ocp(x).face_count for x in (box, box.val(), box.val().wrapped)}
+    assert counts == {26}
+    pair = cq.Workplane("XY").pushPoints([(0, 0, 0), (5, 0, 0)]).box(1, 1, 1, combine=False)
+    assert len(pair.vals()) == 2
+    assert zonotrace.Model.from_ocp(pair).face_count == 12
+    with pytest.raises(ValueError, match="^shape"):
+        zonotrace.Model.from_ocp(cq.Workplane("XY"))
