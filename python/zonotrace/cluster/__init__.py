@@ -16,9 +16,9 @@ into ``OUT.jsonl``: the single-process job's records in the same order, one summ
   be on a file system every worker sees (Kubernetes: a shared volume, docker/k8s/).
 
 Why Dask and not Ray: the tasks are coarse (a shard is seconds to minutes of C++), independent and
-return a few kB to MB of text, which is what Dask's scheduler does with two pure-Python packages
-(dask, distributed: about 15 MB, installs in seconds, a LocalCluster starts in about a second);
-Ray brings a 200 MB wheel with its own object store and raylet daemons we would not use.
+return text, which is what Dask's scheduler does with two pure-Python packages (dask, distributed:
+24 MB installed; a LocalCluster of 2 workers starts in 0.84 s here); Ray 2.60's wheel is 79 MB
+(193 MB installed) with a raylet and an object store we would not use. docs/python.md.
 """
 from __future__ import annotations
 
