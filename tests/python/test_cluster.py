@@ -94,6 +94,8 @@ def test_killed_worker(local_cluster, screw_single, tmp_path):
     th.join(120)
     assert not th.is_alive()
     assert result["rc"] == 0
+    with Client(local_cluster.scheduler_address) as c:  # the nanny restarted the killed worker: a new process
+        assert pids[victim] not in c.run(os.getpid).values()
     same_as_single(read_jsonl(out), screw_single)
     assert len([p for p in os.listdir(parts) if p.startswith("shard-")]) == 8
 
