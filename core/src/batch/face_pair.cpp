@@ -182,26 +182,75 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
     std::string firstReason;
     // The face pair's time limit and work budget are shared by its patch pairs: each gets an even
     // share of what the ones before it left (so one hard patch pair cannot starve the rest), and
-    // once either is spent the rest are not started (and counted).
+    // once either is spent the rest are not started (and counted). A patch pair that spent its
+    // share without finishing (a branch point, a tangency) is run again after the others, with an
+    // even share of what they left among the pairs run again, when that is at least twice its
+    // first share: the pairs that needed little leave most of the face pair's limits unused.
     std::uint64_t workUsed = 0;
     const Clipper clipper{A, B, c.faceA, c.faceB, tol};
-    for (std::size_t pairIndex = 0; pairIndex < c.patchPairs.size(); ++pairIndex) {
+    struct Outcome {
+      IntersectionResult r;
+      bool ran = false;
+      bool spent = false;  ///< incomplete with its share of the time or the work used up
+      double timeShare = 0;
+      std::uint64_t workShare = 0;
+    };
+    std::vector<Outcome> outcomes(c.patchPairs.size());
+    std::size_t notStarted = 0;
+    std::string notStartedReason;
+    bool cancelled = false;
+    const auto elapsedNow = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    const auto run = [&](std::size_t pairIndex, double timeShare, std::uint64_t workShare) {
       const auto [pa, pb] = c.patchPairs[pairIndex];
       IntersectOptions po = options;
       po.pointLikePiecesAsPoints = false;  // pieces are joined across patches below (stitch)
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      po.timeLimit = timeShare;
+      po.workBudget = workShare;
+      const double started = elapsedNow();
+      Outcome& out = outcomes[pairIndex];
+      out.r = solver(A.patches()[pa].patch, B.patches()[pb].patch, po);
+      out.ran = true;
+      out.timeShare = timeShare;
+      out.workShare = workShare;
+      workUsed += out.r.stats.boxPairsTested;
+      out.spent = out.r.status != ResultStatus::Complete &&
+                  (out.r.stats.boxPairsTested >= workShare || (timeShare > 0 && elapsedNow() - started >= timeShare));
+      if (options.cancel != nullptr && options.cancel->isCancelled()) cancelled = true;
+    };
+    for (std::size_t pairIndex = 0; pairIndex < c.patchPairs.size() && !cancelled; ++pairIndex) {
+      const double elapsed = elapsedNow();
       const bool outOfTime = options.timeLimit > 0 && elapsed >= options.timeLimit;
       const bool outOfWork = workUsed >= options.workBudget;
       const std::size_t left = c.patchPairs.size() - pairIndex;  // this one and the ones after it
       if (outOfTime || outOfWork) {
-        if (incomplete == 0) firstReason = outOfTime ? "face pair time limit" : "face pair work budget";
-        incomplete += left;
+        notStartedReason = outOfTime ? "face pair time limit" : "face pair work budget";
+        notStarted = left;
         break;
       }
-      if (options.timeLimit > 0) po.timeLimit = (options.timeLimit - elapsed) / static_cast<double>(left);
-      po.workBudget = std::max<std::uint64_t>(1, (options.workBudget - workUsed) / left);
-      const IntersectionResult r = solver(A.patches()[pa].patch, B.patches()[pb].patch, po);
-      workUsed += r.stats.boxPairsTested;
+      run(pairIndex, options.timeLimit > 0 ? (options.timeLimit - elapsed) / static_cast<double>(left) : 0,
+          std::max<std::uint64_t>(1, (options.workBudget - workUsed) / left));
+    }
+    if (!cancelled && notStarted == 0) {
+      std::vector<std::size_t> again;
+      for (std::size_t k = 0; k < outcomes.size(); ++k)
+        if (outcomes[k].ran && outcomes[k].spent) again.push_back(k);
+      for (std::size_t i = 0; i < again.size() && !cancelled; ++i) {
+        const std::size_t left = again.size() - i;
+        const double elapsed = elapsedNow();
+        if ((options.timeLimit > 0 && elapsed >= options.timeLimit) || workUsed >= options.workBudget) break;
+        const double timeShare = options.timeLimit > 0 ? (options.timeLimit - elapsed) / static_cast<double>(left) : 0;
+        const std::uint64_t workShare = std::max<std::uint64_t>(1, (options.workBudget - workUsed) / left);
+        const Outcome& first = outcomes[again[i]];
+        const bool moreTime = options.timeLimit <= 0 || timeShare >= 2 * first.timeShare;
+        const bool moreWork = workShare >= 2 * first.workShare;
+        if (!(moreTime && moreWork)) continue;  // no more than it had: the same answer again
+        run(again[i], timeShare, workShare);
+      }
+    }
+    for (std::size_t pairIndex = 0; pairIndex < outcomes.size(); ++pairIndex) {
+      if (!outcomes[pairIndex].ran) continue;
+      const IntersectionResult& r = outcomes[pairIndex].r;
+      const auto [pa, pb] = c.patchPairs[pairIndex];
       if (r.status != ResultStatus::Complete) {
         if (incomplete++ == 0) firstReason = r.statusReason.empty() ? "incomplete" : r.statusReason;
       }
@@ -226,11 +275,15 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
         m.stB = B.faceParams(pb, ip.stB[0], ip.stB[1]);
         isolated.push_back(m);
       }
-      if (options.cancel != nullptr && options.cancel->isCancelled()) {
-        ++incomplete;
-        firstReason = "cancelled";
-        break;
-      }
+    }
+    if (notStarted > 0) {
+      if (incomplete == 0) firstReason = notStartedReason;
+      incomplete += notStarted;
+    }
+    if (cancelled) {
+      const std::size_t never = static_cast<std::size_t>(std::count_if(outcomes.begin(), outcomes.end(), [](const Outcome& x) { return !x.ran; }));
+      incomplete += std::max<std::size_t>(1, never);
+      firstReason = "cancelled";
     }
     // Points within tol of a trim count as on it. A wider band moves the end of a curve that leaves
     // a face at a grazing angle theta by band / sin(theta): with 10 tol, screw x copy ends were up to

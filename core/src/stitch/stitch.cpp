@@ -110,22 +110,16 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
   for (Piece& p : pieces)
     if (!p.curve.closed && p.curve.ends.size() != 2) p.curve.ends = {"", ""};
 
-  // 1. Short open pieces (a curve cutting a patch's corner, or passing it at a point) are no
-  //    curves of their own: the pieces on either side meet within the junction distance. Their
-  //    ends remain as evidence of where the curve is (a face edge, a branch point).
+  // 1. Lengths. A short open piece (at most the junction distance 2·tol: a curve cutting a
+  //    patch's corner, or crossing a patch narrower than the junction distance) is part of the
+  //    curve like any other piece, but its two ends are one junction node (below).
   std::vector<double> len(pieces.size());
   for (std::size_t i = 0; i < pieces.size(); ++i) len[i] = length(pieces[i].curve);
-  std::vector<char> dropped(pieces.size(), 0);
-  struct Evidence { Point3 x; EndInfo info; };
-  std::vector<Evidence> evidence;
-  for (std::size_t i = 0; i < pieces.size(); ++i) {
-    if (pieces[i].curve.closed || len[i] > 2 * tol) continue;
-    dropped[i] = 1;
-    for (int e = 0; e < 2; ++e)
-      evidence.push_back({e == 0 ? pieces[i].curve.points.front() : pieces[i].curve.points.back(),
-                          classify(pieces[i].curve.ends[static_cast<std::size_t>(e)], pieces[i], o)});
-  }
-  // Copies: longest first, so a piece is compared with the ones it could be a copy of.
+  std::vector<char> dropped(pieces.size(), 0), isShort(pieces.size(), 0);
+  for (std::size_t i = 0; i < pieces.size(); ++i) isShort[i] = !pieces[i].curve.closed && len[i] <= 2 * tol;
+  // Copies: longest first, so a piece is compared with the ones it could be a copy of. A short
+  // piece is a copy only of another short piece (every vertex of a corner-cutting piece lies
+  // within tol of the piece it continues; it is not that piece found again).
   std::vector<std::size_t> order(pieces.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return len[a] > len[b]; });
@@ -136,7 +130,7 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
     if (dropped[i]) continue;
     for (std::size_t oj = 0; oj < oi && !dropped[i]; ++oj) {
       const std::size_t j = order[oj];
-      if (dropped[j] || !bounds[i].within(bounds[j], tol)) continue;
+      if (dropped[j] || (isShort[i] && !isShort[j]) || !bounds[i].within(bounds[j], tol)) continue;
       const bool copy = std::all_of(pieces[i].curve.points.begin(), pieces[i].curve.points.end(),
                                     [&](const Point3& x) { return distanceToCurve(x, pieces[j].curve) <= tol; });
       if (copy) {
@@ -157,58 +151,222 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
     const auto& pts = pieces[e / 2].curve.points;
     return e % 2 == 0 ? pts.front() : pts.back();
   };
+  const auto endIndex = [&](std::size_t e) { return e % 2 == 0 ? std::size_t{0} : pieces[e / 2].curve.points.size() - 1; };
   std::vector<EndInfo> infoOf(2 * pieces.size());  // by end id, classified once
   for (std::size_t e : ends) infoOf[e] = classify(pieces[e / 2].curve.ends[e % 2], pieces[e / 2], o);
   const auto endInfo = [&](std::size_t e) -> const EndInfo& { return infoOf[e]; };
-  // Single linkage within 2·tol (union-find over the ends).
-  std::vector<std::size_t> parent(ends.size());
+  const auto isSeam = [&](std::size_t x, std::size_t y) {
+    const EndInfo &a = endInfo(x), &b = endInfo(y);
+    return a.place == EndPlace::FaceEdge && b.place == EndPlace::FaceEdge && a.side == b.side &&
+           a.coordinate == b.coordinate && a.bound != b.bound;
+  };
+  // Two ends may be joined: both on knot lines, or on the two edges of a seam.
+  const auto compatible = [&](std::size_t x, std::size_t y) {
+    return (endInfo(x).place == EndPlace::Knot && endInfo(y).place == EndPlace::Knot) || isSeam(x, y);
+  };
+  const auto joinable = [&](std::size_t x) { return endInfo(x).place == EndPlace::Knot || endInfo(x).place == EndPlace::FaceEdge; };
+  // The ends x and y are neighbours: each lies in the closure of the domain of the other's patch
+  // pair, in both parameter planes. A coordinate in which both lie on the face's own edge is not
+  // compared (the face may close onto itself there: a seam, whose two edges are one curve in 3D).
+  // Slack: rounding of the mapped box edges and of the engine's edge solutions.
+  const auto onFaceEdge = [&](double t, double lo, double hi) {
+    const double s = 1e-9 * std::max({1.0, std::fabs(lo), std::fabs(hi)});
+    return std::fabs(t - lo) <= s || std::fabs(t - hi) <= s;
+  };
+  const auto inside = [](double t, double lo, double hi) {
+    const double s = 1e-6 * (hi - lo) + 1e-12 * std::max({1.0, std::fabs(lo), std::fabs(hi)});
+    return t >= lo - s && t <= hi + s;
+  };
+  const auto adjacent = [&](std::size_t x, std::size_t y) {
+    const IntersectionCurve &cx = pieces[x / 2].curve, &cy = pieces[y / 2].curve;
+    const std::size_t kx = endIndex(x), ky = endIndex(y);
+    const Piece &px = pieces[x / 2], &py = pieces[y / 2];
+    for (int plane = 0; plane < 2; ++plane)
+      for (int c = 0; c < 2; ++c) {
+        const Point2& qx = plane == 0 ? cx.uvA[kx] : cx.stB[kx];
+        const Point2& qy = plane == 0 ? cy.uvA[ky] : cy.stB[ky];
+        const ParamBox& face = plane == 0 ? o.faceA : o.faceB;
+        const ParamBox& bx = plane == 0 ? px.boxA : px.boxB;
+        const ParamBox& by = plane == 0 ? py.boxA : py.boxB;
+        const double flo = c == 0 ? face.u0 : face.v0, fhi = c == 0 ? face.u1 : face.v1;
+        const std::size_t ci = static_cast<std::size_t>(c);
+        if (onFaceEdge(qx[ci], flo, fhi) && onFaceEdge(qy[ci], flo, fhi)) continue;
+        if (!inside(qx[ci], c == 0 ? by.u0 : by.v0, c == 0 ? by.u1 : by.v1)) return false;
+        if (!inside(qy[ci], c == 0 ? bx.u0 : bx.v0, c == 0 ? bx.u1 : bx.v1)) return false;
+      }
+    return true;
+  };
+  // Junction candidates: compatible ends within 2·tol of different pieces (or the two ends of one
+  // long piece: a seam), neighbours in both parameter planes. An end with no such neighbour falls
+  // back to every compatible end within 2·tol.
+  const std::size_t m = ends.size();
+  std::vector<std::vector<std::size_t>> cand(m);  // by index into `ends`
+  std::vector<char> adjacentCand(m, 0);
+  for (std::size_t a = 0; a < m; ++a)
+    for (std::size_t b = a + 1; b < m; ++b) {
+      const std::size_t x = ends[a], y = ends[b];
+      if (x / 2 == y / 2 && isShort[x / 2]) continue;
+      if (!compatible(x, y) || dist3(endPoint(x), endPoint(y)) > 2 * tol) continue;
+      const bool adj = adjacent(x, y);
+      if (adj && !adjacentCand[a]) cand[a].clear();
+      if (adj && !adjacentCand[b]) cand[b].clear();
+      if (adj || !adjacentCand[a]) cand[a].push_back(b);
+      if (adj || !adjacentCand[b]) cand[b].push_back(a);
+      adjacentCand[a] = adjacentCand[a] || adj;
+      adjacentCand[b] = adjacentCand[b] || adj;
+    }
+  // Groups (union-find): a short piece's two ends; junction candidates; and an end on the face's
+  // edge or labelled `branch` with every end within 2·tol of it, as evidence of a branch point (or
+  // of where the curve leaves the face). An end inside its patch pair without a label (a touching
+  // point kept as a piece) is no evidence: at a coarse tolerance it lies within 2·tol of the
+  // junctions on either side and would merge them.
+  std::vector<std::size_t> parent(m);
   std::iota(parent.begin(), parent.end(), 0);
   const auto find = [&](std::size_t x) {
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
-  for (std::size_t a = 0; a < ends.size(); ++a)
-    for (std::size_t b = a + 1; b < ends.size(); ++b)
-      if (dist3(endPoint(ends[a]), endPoint(ends[b])) <= 2 * tol) parent[find(a)] = find(b);
-  std::vector<std::vector<std::size_t>> groups(ends.size());
-  for (std::size_t a = 0; a < ends.size(); ++a) groups[find(a)].push_back(a);
+  std::vector<std::size_t> slot(2 * pieces.size(), SIZE_MAX);  // end id -> index into `ends`
+  for (std::size_t a = 0; a < m; ++a) slot[ends[a]] = a;
+  for (std::size_t a = 0; a < m; ++a) {
+    const std::size_t x = ends[a];
+    if (isShort[x / 2]) parent[find(a)] = find(slot[x ^ 1u]);
+    for (std::size_t b : cand[a]) parent[find(a)] = find(b);
+    if (endInfo(x).place == EndPlace::Branch || endInfo(x).place == EndPlace::FaceEdge)
+      for (std::size_t b = 0; b < m; ++b)
+        if (b != a && (ends[b] / 2 != x / 2 || !isShort[x / 2]) && !(endInfo(x).place == EndPlace::FaceEdge && compatible(x, ends[b])) &&
+            dist3(endPoint(x), endPoint(ends[b])) <= 2 * tol)
+          parent[find(a)] = find(b);
+  }
+  std::vector<std::vector<std::size_t>> groups(m);
+  for (std::size_t a = 0; a < m; ++a) groups[find(a)].push_back(a);
 
   const auto unpaired = [&](std::size_t e) {
     const IntersectionCurve& c = pieces[e / 2].curve;
-    const std::size_t k = e % 2 == 0 ? 0 : c.points.size() - 1;
+    const std::size_t k = endIndex(e);
     res.knotEndParams.emplace_back(c.uvA[k], c.stB[k]);
     ++res.knotEnds;
   };
+  // Branch points: the ends of the long pieces grouped by 3D distance alone (single linkage within
+  // 2·tol; parameters are no guide at a singular point, where the surfaces are tangent and the
+  // ends' parameters are only known to about sqrt(rounding)); a group of three or more, or one
+  // holding a `branch` end (also of a short piece), is a branch point. Short pieces pass through
+  // a junction and are not counted: a chain of them at a coarse tolerance is one curve.
+  std::vector<char> atBranch(m, 0);
+  {
+    std::vector<std::size_t> bp(m);
+    std::iota(bp.begin(), bp.end(), 0);
+    const auto bfind = [&](std::size_t x) {
+      while (bp[x] != x) x = bp[x] = bp[bp[x]];
+      return x;
+    };
+    for (std::size_t a = 0; a < m; ++a)
+      for (std::size_t b = a + 1; b < m; ++b)
+        if (!isShort[ends[a] / 2] && !isShort[ends[b] / 2] && dist3(endPoint(ends[a]), endPoint(ends[b])) <= 2 * tol)
+          bp[bfind(a)] = bfind(b);
+    std::vector<std::vector<std::size_t>> bg(m);
+    for (std::size_t a = 0; a < m; ++a)
+      if (!isShort[ends[a] / 2]) bg[bfind(a)].push_back(a);
+    for (const auto& g : bg) {
+      if (g.empty()) continue;
+      bool branch = g.size() >= 3;
+      for (std::size_t a : g)
+        for (std::size_t b = 0; b < m && !branch; ++b)
+          branch = endInfo(ends[b]).place == EndPlace::Branch && dist3(endPoint(ends[a]), endPoint(ends[b])) <= 2 * tol;
+      if (!branch) continue;
+      ++res.branchPoints;
+      for (std::size_t a : g) {
+        atBranch[a] = 1;
+        pieces[ends[a] / 2].curve.ends[ends[a] % 2] = "branch";
+        for (std::size_t b = 0; b < m; ++b)  // short pieces at the branch point are no curves
+          if (isShort[ends[b] / 2] && dist3(endPoint(ends[a]), endPoint(ends[b])) <= 2 * tol) dropped[ends[b] / 2] = 1;
+      }
+    }
+  }
   std::vector<std::size_t> partner(2 * pieces.size(), SIZE_MAX);
+  std::vector<char> walked(pieces.size(), 0);  // short pieces taken into a chain
   for (const auto& g : groups) {
     if (g.empty()) continue;
-    bool branch = g.size() >= 3, faceEdge = false;
-    for (std::size_t a : g) branch = branch || endInfo(ends[a]).place == EndPlace::Branch;
-    for (const Evidence& ev : evidence)
-      for (std::size_t a : g)
-        if (dist3(ev.x, endPoint(ends[a])) <= 2 * tol) {
-          branch = branch || ev.info.place == EndPlace::Branch;
-          faceEdge = faceEdge || ev.info.place == EndPlace::FaceEdge;
+    // The curves meeting here: ends of long pieces (a short piece passes through the group).
+    std::vector<std::size_t> external;
+    bool faceEdge = false;
+    for (std::size_t a : g) {
+      const std::size_t x = ends[a];
+      if (dropped[x / 2]) continue;
+      if (!isShort[x / 2] && !atBranch[a]) external.push_back(a);
+      faceEdge = faceEdge || (endInfo(x).place == EndPlace::FaceEdge && !std::any_of(cand[a].begin(), cand[a].end(), [&](std::size_t b) {
+                                return isSeam(x, ends[b]);
+                              }));
+    }
+
+    // Walk from an end through the short pieces of the group, nearest candidate first, until the
+    // other curve's end (or a free end) is reached.
+    const auto walk = [&](std::size_t from) {
+      std::size_t cur = from;
+      for (;;) {
+        std::size_t best = SIZE_MAX;
+        double bestD = INFINITY;
+        for (std::size_t b : cand[cur]) {
+          const std::size_t y = ends[b];
+          if (partner[y] != SIZE_MAX || partner[ends[cur]] != SIZE_MAX || atBranch[b] || dropped[y / 2]) continue;
+          if (isShort[y / 2] ? walked[y / 2] != 0 : false) continue;
+          if (find(b) != find(cur)) continue;
+          const double d = dist3(endPoint(ends[cur]), endPoint(y));
+          if (d < bestD) {
+            bestD = d;
+            best = b;
+          }
         }
-    if (branch) {
-      for (std::size_t a : g) pieces[ends[a] / 2].curve.ends[ends[a] % 2] = "branch";
-      ++res.branchPoints;
-      continue;
+        if (best == SIZE_MAX) return;
+        partner[ends[cur]] = ends[best];
+        partner[ends[best]] = ends[cur];
+        const std::size_t y = ends[best];
+        if (!isShort[y / 2]) return;
+        walked[y / 2] = 1;
+        cur = slot[y ^ 1u];
+      }
+    };
+    std::vector<std::size_t> shorts;  // the group's short pieces' ends still in play
+    for (std::size_t a : g)
+      if (isShort[ends[a] / 2] && !dropped[ends[a] / 2]) shorts.push_back(a);
+    if (external.empty() && !shorts.empty()) {
+      // Only short pieces: where they all lie within tol of another curve, the curve touches a
+      // patch pair's edge at a point (or cuts its corner) and continues elsewhere: copies.
+      bool copies = true;
+      for (std::size_t a : shorts) {
+        const std::size_t i = ends[a] / 2;
+        copies = copies && std::all_of(pieces[i].curve.points.begin(), pieces[i].curve.points.end(), [&](const Point3& x) {
+                   for (std::size_t j = 0; j < pieces.size(); ++j) {
+                     if (dropped[j] || (isShort[j] && slot[2 * j] != SIZE_MAX && find(slot[2 * j]) == find(a))) continue;
+                     if (distanceToCurve(x, pieces[j].curve) <= tol) return true;
+                   }
+                   return false;
+                 });
+      }
+      if (copies) {
+        for (std::size_t a : shorts)
+          if (!dropped[ends[a] / 2]) {
+            dropped[ends[a] / 2] = 1;
+            ++res.copiesDropped;
+          }
+        continue;
+      }
+      // Else a tiny curve of its own.
+      std::size_t start = shorts[0];
+      for (std::size_t a : shorts)
+        if (!joinable(ends[a])) start = a;
+      walked[ends[start] / 2] = 1;
+      walk(slot[ends[start] ^ 1u]);
+    } else {
+      for (std::size_t a : external) walk(a);
+      for (std::size_t a : shorts)
+        if (!walked[ends[a] / 2]) dropped[ends[a] / 2] = 1;
     }
-    if (g.size() == 1) {  // an end; on a knot line only a stitching failure, unless at the face's edge
-      if (endInfo(ends[g[0]]).place == EndPlace::Knot && !faceEdge) unpaired(ends[g[0]]);
-      continue;
-    }
-    const EndInfo e0 = endInfo(ends[g[0]]), e1 = endInfo(ends[g[1]]);
-    const bool knots = e0.place == EndPlace::Knot && e1.place == EndPlace::Knot;
-    const bool seam = e0.place == EndPlace::FaceEdge && e1.place == EndPlace::FaceEdge && e0.side == e1.side &&
-                      e0.coordinate == e1.coordinate && e0.bound != e1.bound;
-    if (knots || seam) {
-      partner[ends[g[0]]] = ends[g[1]];
-      partner[ends[g[1]]] = ends[g[0]];
-    } else if (!faceEdge) {
-      for (std::size_t a : g)
-        if (endInfo(ends[a]).place == EndPlace::Knot) unpaired(ends[a]);
+    if (faceEdge) continue;  // the curve leaves the face here
+    for (std::size_t a : g) {
+      const std::size_t x = ends[a];
+      if (dropped[x / 2] || atBranch[a] || partner[x] != SIZE_MAX || endInfo(x).place != EndPlace::Knot) continue;
+      unpaired(x);
     }
   }
 

@@ -8,28 +8,48 @@
 // Input: pieces, each one curve of one patch pair with its parameters mapped to the faces'
 // (u,v) and (s,t), and the boxes that pair's two patches cover in the face parameters.
 // Contract (tolerance = the patch pairs' 3D tolerance; every input vertex within it of both
-// surfaces, as the engine guarantees):
-//   1. Copies: a piece whose every vertex lies within `tolerance` of another piece's polyline
-//      (3D), and which is not longer, is that curve found again (a curve along a knot line is
-//      returned by both neighbouring patch pairs, a curve seeded twice) and is dropped; so is an
-//      isolated point within `tolerance` of a curve or of an earlier isolated point.
-//   2. Junctions: the open ends are grouped by 3D distance (single linkage within
-//      2·tolerance). An end is *joinable* if it lies on its patch's edge at an interior knot line
-//      of the face (not on the face's own boundary), or on the face's boundary at a seam (the
-//      opposite edge maps to the same 3D points: a group of exactly two such ends on opposite
-//      edges). A group of exactly two joinable ends joins them (the first piece's vertex is kept
-//      once); a group with three or more ends, or with an end labelled `branch`, is a branch
-//      point: each of its ends is labelled `branch` and none is joined.
-//   3. Chains of joined pieces become one curve, oriented so that the vertex order is monotone
-//      along it (each piece is reversed as needed); a chain whose two ends join each other is a
-//      closed curve (its first vertex not repeated).
-//   4. Unjoined ends keep their labels (in the patch's terms: "a:u=1", ...); `knotEnds` counts
-//      the joinable ends left without a partner (a stitching failure the caller reports).
+// surfaces, as the engine guarantees; "near" = within 2·tolerance in 3D, the junction distance):
+//   1. Short pieces: an open piece no longer than the junction distance (a curve cutting a
+//      patch's corner, crossing a patch narrower than that, or touching a patch pair's edge at a
+//      point) is a piece like any other, but it is no curve end of its own: it passes through
+//      the junction it lies in. At a coarse tolerance several follow each other (a loop ten
+//      tolerances across, split at knots a tolerance apart): they are chained, never dropped in
+//      a way that leaves a gap wider than the junction distance.
+//   2. Copies: a piece whose every vertex lies within `tolerance` of a longer piece's polyline
+//      (3D) is that curve found again (a curve along a knot line is returned by both
+//      neighbouring patch pairs, a curve seeded twice) and is dropped; a short piece only as a
+//      copy of another short piece, or when a group of short pieces has no curve end to pass
+//      between and lies within `tolerance` of another curve (a touching point); an isolated
+//      point within `tolerance` of a curve or of an earlier isolated point is dropped.
+//   3. Branch points: the ends of the long pieces are grouped by 3D distance alone (single
+//      linkage, near; parameters are no guide at a singular point, where the surfaces are
+//      tangent); a group of three or more ends, or near an end labelled `branch`, is a branch
+//      point: each of its ends is labelled `branch`, none is joined, and the short pieces near
+//      it are dropped.
+//   4. Junctions: an end is *joinable* if it lies on its patch's edge at an interior knot line
+//      of the face, or on the face's boundary at a seam (a pair of ends on opposite edges of the
+//      same face). Two ends are junction candidates if both are joinable alike (knot and knot,
+//      or the two edges of a seam), near, of different pieces (or the two ends of one piece at a
+//      seam), and — preferred where one exists — neighbours: each lies in the closure of the
+//      other's patch-pair domain in both parameter planes (a coordinate in which both lie on
+//      the face's edge is not compared: a seam). From each curve end a chain is walked through
+//      the short pieces of its junction, nearest candidate first, to the next curve's end.
+//   5. Chains of joined pieces become one curve, oriented so that the vertex order is monotone
+//      along it (each piece is reversed as needed; at a junction the two pieces' end vertices,
+//      both the engine's solutions on the knot line, are within the junction distance, and one
+//      of them is kept); a chain whose two ends join each other is a closed curve (its first
+//      vertex not repeated).
+//   6. Unjoined ends keep their labels (in the patch's terms: "a:u=1", ...); `knotEnds` counts
+//      the joinable knot-line ends left without a partner where no face edge is near (a
+//      stitching failure the caller reports).
 // Assumption: the two pieces of one curve that meet at a knot line end within 2·tolerance of
 // each other. Each end is the engine's solution on its patch's edge (residual below
 // 1e-2·tolerance), so it holds unless the curve crosses the knot line at a grazing angle θ with
 // 1e-2·tolerance / sin θ above about a tolerance; then the ends stay unjoined and are counted in
-// `knotEnds` (reported, never silently wrong).
+// `knotEnds` (reported, never silently wrong). A walk through a junction's short pieces takes
+// the nearest candidate: the ends of one junction are the same point up to the engine's
+// solution accuracy, far below the junction distance, except at a singular point (a branch
+// point, decided by rule 3 first).
 // Deterministic: the output depends only on the order of the pieces.
 #include <cstddef>
 #include <utility>
