@@ -31,6 +31,7 @@
 
 #include "zonotrace/io/write.hpp"
 #include "zonotrace/patch/case_file.hpp"
+#include "zonotrace/search/box_pair_search.hpp"
 #include "zonotrace/trace/intersect.hpp"
 #ifdef ZT_PY_HAVE_BATCH
 #include "zonotrace/batch/batch.hpp"
@@ -108,10 +109,12 @@ nb::ndarray<nb::numpy, double> pointsArray(const BezierPatch& patch) {
   return nb::ndarray<nb::numpy, double>(data, {src.size(), 3}, owner);
 }
 
-/// A result and the patches it came from (the writers draw the surfaces).
+/// A result, the patches it came from (the writers draw the surfaces) and the request's budget (the
+/// .vtm's search_leaves block re-runs the search as `zonotrace intersect -o x.vtm` does).
 struct PyResult {
   IntersectionResult result;
   BezierPatch a, b;
+  std::uint64_t budget = IntersectOptions{}.workBudget;
 };
 
 std::string resultJson(const PyResult& r, int indent) { return toJson(r.result).dump(indent); }
@@ -126,6 +129,12 @@ void writeResult(const PyResult& r, const std::string& path, std::optional<std::
   wo.jsonIndent = 1;  // as `zonotrace intersect -o x.json`
   const io::OutputFormat f = format ? io::formatFromString(*format) : io::formatFromExtension(path);
   nb::gil_scoped_release release;
+  if (f == io::OutputFormat::Vtm) {  // as the CLI: the box pairs the certified search kept
+    SearchOptions so;
+    so.tolerance = r.result.tolerance;
+    so.workBudget = r.budget;
+    for (const Leaf& leaf : findCandidatePairs(r.a, r.b, so).leaves) wo.searchLeaves.push_back(leaf.pair);
+  }
   io::writeFile(r.result, f, wo, path);
 }
 
@@ -140,7 +149,7 @@ PyResult intersectPatches(const BezierPatch& a, const BezierPatch& b, double tol
   PyResult r = runCancellable<PyResult>([&](const CancellationToken* token) {
     IntersectOptions o = opt;
     o.cancel = token;
-    PyResult out{intersect(a, b, o), a, b};  // intersect validates the tolerance (std::invalid_argument)
+    PyResult out{intersect(a, b, o), a, b, budget};  // intersect validates the tolerance (std::invalid_argument)
     return out;
   });
   return r;

@@ -172,6 +172,8 @@ class BatchRun:
             tmp = tempfile.mkdtemp(prefix="zonotrace-batch-")
             o["output"] = os.path.join(tmp, "out.jsonl")
         out = o["output"]
+        if os.path.splitext(out)[1].lower() in (".vtm", ".vtp", ".glb", ".gltf"):
+            out += ".jsonl"  # as the CLI: the records go to OUT.<ext>.jsonl, OUT gets the scene at the end
         stream = not o["resume"]  # a resumed file is rewritten in place: read it at the end
         if stream and os.path.exists(out):
             os.remove(out)
@@ -239,7 +241,9 @@ def batch(model_a: Union[Model, PathLike], model_b: Optional[Union[Model, PathLi
     Options as the CLI's: ``transform_b`` 12 numbers, 3×4 row-major [R|t] applied to B;
     ``budget`` work units and ``pair_time_limit`` seconds per face pair (0: none); ``threads``
     (0: all cores; the records do not depend on it); ``shard=(i, n)``: the i-th of n deterministic
-    parts; ``output``: also keep the JSON Lines file there (``resume=True`` continues it);
+    parts; ``output``: also keep the JSON Lines file there (``resume=True`` continues it;
+    ``OUT.vtm`` / ``.glb`` / ``.gltf`` / ``.vtp``: the records go to ``OUT.<ext>.jsonl`` and OUT gets the
+    faces and curves, as ``zonotrace batch -o OUT.glb``);
     ``engine`` "zonotrace" or "occt"; ``progress`` "none" | "bar" | "json" (on stderr).
     Returns a :class:`BatchRun`; iterating it runs the job and yields the records.
     """

@@ -43,6 +43,16 @@ def test_batch_shards_and_resume(tmp_path, screw_single):
     assert resumed.summary["resumed_pairs"] >= 3 and resumed.summary["stopped"] is False
 
 
+def test_batch_scene_output(tmp_path, screw_single):
+    """output=OUT.glb: the records in OUT.glb.jsonl (and yielded), the faces and curves in OUT.glb."""
+    out = tmp_path / "s.glb"
+    run = zonotrace.batch(SCREW, transform_b=SCREW_T, output=out)
+    records = list(run)
+    assert [strip_timing(r) for r in records] == [strip_timing(r) for r in screw_single[1:-1]]
+    assert out.read_bytes()[:4] == b"glTF" and out.stat().st_size > 10000
+    assert len(read_jsonl(str(out) + ".jsonl")) == 26
+
+
 def test_batch_fatal_error_raises(tmp_path):
     out = tmp_path / "x.jsonl"
     out.write_text('{"job": {"model_a": "other"}}\n')

@@ -71,6 +71,13 @@ def test_write_uses_the_core_writers(tmp_path, cli):
     assert glb[:4] == b"glTF"
     # same scene: the size differs at most by the printed seconds in the asset extras
     assert abs(len(glb) - (tmp_path / "cli.glb").stat().st_size) < 64
+    # .vtm: the same blocks as the CLI's, search leaves included (the pieces are named after the file)
+    r.write(tmp_path / "x.vtm")
+    subprocess.run([cli, "intersect", path, "-o", str(tmp_path / "cli.vtm")], check=True)
+    ours = (tmp_path / "x.vtm").read_text().replace("x/x_", "P/P_")
+    theirs = (tmp_path / "cli.vtm").read_text().replace("cli/cli_", "P/P_")
+    assert "search_leaves" in ours and ours == theirs
+    assert len(os.listdir(tmp_path / "x")) == len(os.listdir(tmp_path / "cli")) >= 5
     r.write(tmp_path / "x.vtp")
     assert b"VTKFile" in (tmp_path / "x.vtp").read_bytes()[:200]
     with pytest.raises(ValueError, match="format"):
