@@ -140,3 +140,68 @@ TEST(Stitch, IsolatedPointsOnceAndNotOnACurve) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Stitch, AChainOfShortPiecesAtACoarseToleranceIsOneCurve) {
+  // At tolerance 1e-3 a line crosses three patches narrower than the junction distance (knots
+  // 8e-4 apart): each short piece is part of the curve. Dropping them left a gap of 2.4e-3 > 2 tol
+  // between the long pieces and two ends unjoined.
+  zs::StitchOptions o;
+  o.tolerance = 1e-3;
+  const double k[] = {0.4, 0.4008, 0.4016, 0.4024};
+  std::vector<zs::Piece> in;
+  in.push_back(line({0, 0.3, 0}, {k[0], 0.3, 0}, "a:u=0", "a:u=1", {0, k[0], 0, 1}, 0));
+  for (int i = 0; i < 3; ++i)  // the short ones, every other reversed
+    in.push_back(i % 2 == 0 ? line({k[i], 0.3, 0}, {k[i + 1], 0.3, 0}, "a:u=0", "a:u=1", {k[i], k[i + 1], 0, 1}, 1u + i, 2)
+                            : line({k[i + 1], 0.3, 0}, {k[i], 0.3, 0}, "a:u=1", "a:u=0", {k[i], k[i + 1], 0, 1}, 1u + i, 2));
+  in.push_back(line({1, 0.3, 0}, {k[3], 0.3, 0}, "a:u=1", "a:u=0", {k[3], 1, 0, 1}, 4));
+  const zs::StitchResult r = zs::stitch(in, {}, o);
+  ASSERT_EQ(r.curves.size(), 1u);
+  EXPECT_EQ(r.knotEnds, 0u);
+  const auto& c = r.curves[0].curve;
+  double length = 0;
+  for (std::size_t i = 1; i < c.points.size(); ++i) {
+    const double step = c.points[i][0] - c.points[i - 1][0];
+    EXPECT_GE(step * (c.points.back()[0] - c.points.front()[0]), 0.0) << "vertex order not monotone at " << i;
+    length += std::fabs(step);
+  }
+  EXPECT_NEAR(length, 1.0, 1e-12);
+  EXPECT_EQ(r.curves[0].sources.size(), 5u);
+}
+
+TEST(Stitch, FourEndsAtASingularPointOnASeamAreABranchPointWhateverTheirParameters) {
+  // Face A is closed in u (a seam at u = 0 ≡ 1); a tangency point X of the two faces lies on that
+  // seam and on B's knot s = 0.5. The four branches' ends there carry B's knot labels, and at a
+  // tangency their A parameters are only known to about 1e-7 (here 7e-8 off the seam): by their
+  // parameters, the ends in A's first patch and those in its last are no neighbours, and joining
+  // each pair made two curves through X. By 3D distance they are one branch point.
+  zs::StitchOptions o;
+  o.tolerance = 1e-6;
+  const zt::Point3 X{0, 0, 1};
+  std::vector<zs::Piece> in;
+  const double off = 7e-8;
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b) {
+      zs::Piece p;
+      p.boxA = a == 0 ? zt::ParamBox{0, 0.5, 0, 1} : zt::ParamBox{0.5, 1, 0, 1};
+      p.boxB = b == 0 ? zt::ParamBox{0, 0.5, 0, 1} : zt::ParamBox{0.5, 1, 0, 1};
+      p.source = static_cast<std::size_t>(2 * a + b);
+      const zt::Point3 far{a == 0 ? 0.3 : -0.3, b == 0 ? -0.3 : 0.3, 0.9};
+      for (int k = 0; k <= 8; ++k) {
+        const double t = k / 8.0;
+        p.curve.points.push_back({X[0] + t * (far[0] - X[0]), X[1] + t * (far[1] - X[1]), X[2] + t * (far[2] - X[2])});
+        p.curve.uvA.push_back({a == 0 ? off + 0.2 * t : 1 - off - 0.2 * t, 0.5 + 0.2 * t * (b == 0 ? -1 : 1)});
+        p.curve.stB.push_back({b == 0 ? 0.5 - 0.2 * t : 0.5 + 0.2 * t, 0.5});
+      }
+      p.curve.ends = {b == 0 ? "b:s=1" : "b:s=0", ""};
+      in.push_back(std::move(p));
+    }
+  const zs::StitchResult r = zs::stitch(in, {}, o);
+  ASSERT_EQ(r.curves.size(), 4u);
+  EXPECT_EQ(r.branchPoints, 1u);
+  for (const auto& c : r.curves) EXPECT_EQ(c.curve.ends[0], "branch");
+  EXPECT_EQ(r.knotEnds, 0u);
+}
+
+}  // namespace

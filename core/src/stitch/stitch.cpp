@@ -118,8 +118,9 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
   std::vector<char> dropped(pieces.size(), 0), isShort(pieces.size(), 0);
   for (std::size_t i = 0; i < pieces.size(); ++i) isShort[i] = !pieces[i].curve.closed && len[i] <= 2 * tol;
   // Copies: longest first, so a piece is compared with the ones it could be a copy of. A short
-  // piece is a copy only of another short piece (every vertex of a corner-cutting piece lies
-  // within tol of the piece it continues; it is not that piece found again).
+  // piece is a copy only of another short piece with its ends at the other's ends (every vertex
+  // of a corner-cutting piece lies within tol of the piece it continues, and at a coarse
+  // tolerance of the next short piece of its chain; it is neither found again).
   std::vector<std::size_t> order(pieces.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return len[a] > len[b]; });
@@ -131,6 +132,13 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
     for (std::size_t oj = 0; oj < oi && !dropped[i]; ++oj) {
       const std::size_t j = order[oj];
       if (dropped[j] || (isShort[i] && !isShort[j]) || !bounds[i].within(bounds[j], tol)) continue;
+      if (isShort[i]) {  // the same stretch, end to end (not the next short piece of a chain)
+        const IntersectionCurve &a = pieces[i].curve, &b = pieces[j].curve;
+        const double e = 0.1 * tol;  // both the engine's solutions on the same patch edges
+        const bool same = (dist3(a.points.front(), b.points.front()) <= e && dist3(a.points.back(), b.points.back()) <= e) ||
+                          (dist3(a.points.front(), b.points.back()) <= e && dist3(a.points.back(), b.points.front()) <= e);
+        if (!same) continue;
+      }
       const bool copy = std::all_of(pieces[i].curve.points.begin(), pieces[i].curve.points.end(),
                                     [&](const Point3& x) { return distanceToCurve(x, pieces[j].curve) <= tol; });
       if (copy) {

@@ -18,9 +18,10 @@
 //   2. Copies: a piece whose every vertex lies within `tolerance` of a longer piece's polyline
 //      (3D) is that curve found again (a curve along a knot line is returned by both
 //      neighbouring patch pairs, a curve seeded twice) and is dropped; a short piece only as a
-//      copy of another short piece, or when a group of short pieces has no curve end to pass
-//      between and lies within `tolerance` of another curve (a touching point); an isolated
-//      point within `tolerance` of a curve or of an earlier isolated point is dropped.
+//      copy of another short piece whose ends are its ends (within tolerance/10), or when a
+//      group of short pieces has no curve end to pass between and lies within `tolerance` of
+//      another curve (a touching point); an isolated point within `tolerance` of a curve or of
+//      an earlier isolated point is dropped.
 //   3. Branch points: the ends of the long pieces are grouped by 3D distance alone (single
 //      linkage, near; parameters are no guide at a singular point, where the surfaces are
 //      tangent); a group of three or more ends, or near an end labelled `branch`, is a branch
