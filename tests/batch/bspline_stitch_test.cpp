@@ -22,7 +22,9 @@
 //    at the singular points z = ±r, the seam at a random angle or one in six at a singular point;
 //    further knots inserted at random angles) extruded with random axial knots (one in four at the
 //    singular points' y = 0): the intersection is two ellipses crossing at the two tangency
-//    points, four open arcs each ending `branch` at both ends, half an ellipse each.
+//    points, four open arcs each ending `branch` at both ends, half an ellipse each. On open faces
+//    (cylinder pieces around θ = π/2): four arcs from the one singular point to the faces' edges,
+//    each `branch` at that end only, their lengths from the analytic arcs.
 // What the engine cannot do yet (core/src/trace, core/src/certify; counted and printed, and
 // bounded, never allowed to be wrong): (1) a curve lying along one patch's edge and crossing the
 // other patch's interior (the ruling on the plane's knot line only, mode 2 of KnotLine) exhausts
@@ -753,7 +755,7 @@ TEST(BSplineStitch, SmallLoopAcrossKnotLinesAtTolerance1em6) { checkLoops(1e-6);
 /// quadratic B-spline: spans between the given angles (θ0 < ... < θ0 + 2π, each at most 120°),
 /// double knots at the span ends, knot values the angles. Poles (x, z), weights.
 void circleSpline(double r, const std::vector<double>& angles, std::vector<std::array<double, 2>>& poles,
-                  std::vector<double>& weights, std::vector<double>& knots, std::vector<int>& mults) {
+                  std::vector<double>& weights, std::vector<double>& knots, std::vector<int>& mults, bool closed) {
   poles.clear();
   weights.clear();
   knots = angles;
@@ -767,7 +769,7 @@ void circleSpline(double r, const std::vector<double>& angles, std::vector<std::
     }
     poles.push_back({r * std::cos(m) / std::cos(h), r * std::sin(m) / std::cos(h)});
     weights.push_back(std::cos(h));
-    if (k + 2 == angles.size()) {  // the last pole is the first one (exactly: the seam closes)
+    if (closed && k + 2 == angles.size()) {  // the last pole is the first one (exactly: the seam closes)
       poles.push_back(poles.front());
     } else {
       poles.push_back({r * std::cos(a1), r * std::sin(a1)});
@@ -785,23 +787,27 @@ struct SteinmetzCase {
 };
 
 /// Cylinder about the y axis (A: (r cos θ, y, r sin θ)) or the x axis (B: (x, r cos θ, r sin θ)).
-Handle(Geom_BSplineSurface) cylinderSpline(std::mt19937_64& rng, double r, bool alongY, std::string& what, bool& singularOnKnot) {
+/// `range` empty: the full circle, seam at a random angle; else the arc θ in [range[0], range[1]].
+Handle(Geom_BSplineSurface) cylinderSpline(std::mt19937_64& rng, double r, bool alongY, std::string& what, bool& singularOnKnot,
+                                           const std::vector<double>& range = {}) {
   std::uniform_real_distribution<double> U(0, 1);
   // Span ends: a seam at a random angle (one in six at a singular point), span ends through the
   // singular points θ = π/2, 3π/2 one in three.
-  const double seam = rng() % 6 == 0 ? (rng() % 2 ? M_PI / 2 : 1.5 * M_PI) : 2 * M_PI * U(rng);
-  std::vector<double> angles{seam, seam + 2 * M_PI};
+  const bool full = range.empty();
+  const double seam = !full ? range[0] : rng() % 6 == 0 ? (rng() % 2 ? M_PI / 2 : 1.5 * M_PI) : 2 * M_PI * U(rng);
+  const double span = full ? 2 * M_PI : range[1] - range[0];
+  std::vector<double> angles{seam, seam + span};
   if (rng() % 3 == 0)
     for (double s : {M_PI / 2, 1.5 * M_PI}) {
       double a = s;
       while (a <= seam + 1e-9) a += 2 * M_PI;
-      if (a < seam + 2 * M_PI - 1e-9) angles.push_back(a);
+      if (a < seam + span - 1e-9) angles.push_back(a);
     }
   const int extra = static_cast<int>(rng() % 4);
-  for (int k = 0; k < extra; ++k) angles.push_back(seam + 2 * M_PI * U(rng));
+  for (int k = 0; k < extra; ++k) angles.push_back(seam + span * U(rng));
   std::sort(angles.begin(), angles.end());
   angles.erase(std::unique(angles.begin(), angles.end(), [](double x, double y) { return y - x < 0.05; }), angles.end());
-  if (angles.back() < seam + 2 * M_PI) angles.back() = seam + 2 * M_PI;
+  if (angles.back() < seam + span) angles.back() = seam + span;
   // At most 120° per span (split the long ones in the middle).
   for (std::size_t k = 0; k + 1 < angles.size();)
     if (angles[k + 1] - angles[k] > 2 * M_PI / 3) angles.insert(angles.begin() + static_cast<std::ptrdiff_t>(k) + 1, 0.5 * (angles[k] + angles[k + 1]));
@@ -809,7 +815,7 @@ Handle(Geom_BSplineSurface) cylinderSpline(std::mt19937_64& rng, double r, bool 
   std::vector<std::array<double, 2>> cp;
   std::vector<double> w, ku;
   std::vector<int> mu;
-  circleSpline(r, angles, cp, w, ku, mu);
+  circleSpline(r, angles, cp, w, ku, mu, full);
   const double L0 = -(1.2 + 0.8 * U(rng)) * r, L1 = (1.2 + 0.8 * U(rng)) * r;
   std::vector<V3> poles;
   std::vector<double> weights;
@@ -837,7 +843,7 @@ Handle(Geom_BSplineSurface) cylinderSpline(std::mt19937_64& rng, double r, bool 
     if (std::fabs(q - M_PI / 2) < 1e-12) singularOnKnot = true;
   }
   char buf[160];
-  std::snprintf(buf, sizeof buf, "%s: seam %.3f, %zu spans, %d inserted, %zu axial knots", alongY ? "A" : "B", seam,
+  std::snprintf(buf, sizeof buf, "%s: %s %.3f, %zu spans, %d inserted, %zu axial knots", alongY ? "A" : "B", full ? "seam" : "from", seam,
                 angles.size() - 1, ins, kv.size());
   what = buf;
   return S;
@@ -928,6 +934,83 @@ TEST(BSplineStitch, PerpendicularCylindersAreFourBranchesBetweenTwoBranchPoints)
   // The engine's singular points (tangency of the two cylinders) are its own limit, not the
   // stitch's: an incomplete face pair is counted (its curves are checked all the same), and bounded.
   EXPECT_LE(tally.limitedIncomplete, tally.runs / 4) << "more than a quarter of the face pairs incomplete";
+}
+
+// (d) on open faces: two cylinder pieces, θ in [α0, α1] and [β0, β1] around π/2 (random, each
+// 30°-80° either side), so one singular point z = r: four arcs from it to the faces' edges, each
+// `branch` at that end only, their lengths ∫ r sqrt(2 sin²θ + cos²θ) dθ over the ranges where the
+// arc lies on both faces (ellipse x = y: θ = φ; ellipse x = −y: φ = π − θ).
+TEST(BSplineStitch, PerpendicularCylinderPiecesAreFourBranchesFromOneBranchPoint) {
+  const unsigned count = envUnsigned("ZT_BSPLINE_SEEDS", 24), first = envUnsigned("ZT_BSPLINE_SEED", 1);
+  const double tol = 1e-6;
+  int runs = 0, failed = 0, incomplete = 0, onKnot = 0;
+  double seconds = 0;
+  for (unsigned seed = first; seed < first + count; ++seed) {
+    std::mt19937_64 rng(seed * 0x9FB21C651E98DF25ull + 3);
+    std::uniform_real_distribution<double> U(0, 1);
+    const double r = 0.5 + U(rng);
+    const double deg = M_PI / 180;
+    const std::vector<double> ra{M_PI / 2 - (30 + 50 * U(rng)) * deg, M_PI / 2 + (30 + 50 * U(rng)) * deg};
+    const std::vector<double> rb{M_PI / 2 - (30 + 50 * U(rng)) * deg, M_PI / 2 + (30 + 50 * U(rng)) * deg};
+    std::string wa, wb;
+    bool ka = false, kb = false;
+    Handle(Geom_BSplineSurface) A = cylinderSpline(rng, r, true, wa, ka, ra), B = cylinderSpline(rng, r, false, wb, kb, rb);
+    const auto arc = [&](double t0, double t1) {  // the arc length over θ in [t0, t1] (Simpson, 2000 steps)
+      const int M = 2000;
+      double sum = 0;
+      for (int k = 0; k <= M; ++k) {
+        const double t = t0 + (t1 - t0) * k / M, f = r * std::sqrt(2 * std::sin(t) * std::sin(t) + std::cos(t) * std::cos(t));
+        sum += f * (k == 0 || k == M ? 1 : (k % 2 ? 4 : 2));
+      }
+      return sum * (t1 - t0) / (3 * M);
+    };
+    std::vector<double> truth{arc(M_PI / 2, std::min(ra[1], rb[1])), arc(std::max(ra[0], rb[0]), M_PI / 2),
+                              arc(M_PI / 2, std::min(ra[1], M_PI - rb[0])), arc(std::max(ra[0], M_PI - rb[1]), M_PI / 2)};
+    std::sort(truth.begin(), truth.end());
+    const gp_Trsf T = randomMotion(rng, 1.0), inv = T.Inverted();
+    A->Transform(T);
+    B->Transform(T);
+    const std::string what = "r=" + std::to_string(r) + "; " + wa + "; " + wb;
+    SCOPED_TRACE("steinmetz-open seed " + std::to_string(seed) + ": " + what);
+    const FailureWatch watch;
+    const PairRun run = runPair(A, B, "steinmetz_open_" + std::to_string(seed), tol, kSingularBudget);
+    ++runs;
+    seconds += run.seconds;
+    onKnot += ka || kb;
+    ASSERT_TRUE(run.candidate);
+    const batch::FacePairRecord& rec = run.rec;
+    if (rec.status != "complete") {
+      ++incomplete;
+      std::printf("[bspline] steinmetz-open seed %u incomplete: %s\n", seed, rec.error.c_str());
+    }
+    ASSERT_EQ(rec.curves.size(), 4u) << describe(rec);
+    std::vector<double> lengths;
+    for (const IntersectionCurve& c : rec.curves) {
+      EXPECT_FALSE(c.closed);
+      lengths.push_back(polyLength(c));
+      ASSERT_EQ(c.ends.size(), 2u);
+      EXPECT_EQ((c.ends[0] == "branch") + (c.ends[1] == "branch"), 1) << "one end at the singular point: " << describe(rec);
+      const V3 atBranch = toLocal(inv, c.ends[0] == "branch" ? c.points.front() : c.points.back());
+      EXPECT_LT(norm(sub(atBranch, V3{0, 0, r})), 1e-3 * r) << "the branch end is not the singular point";
+      double worst = 0;
+      for (const Point3& p : c.points) {
+        const V3 x = toLocal(inv, p);
+        worst = std::max({worst, std::fabs(std::hypot(x[0], x[2]) - r), std::fabs(std::hypot(x[1], x[2]) - r)});
+      }
+      EXPECT_LT(worst, 1.01 * tol) << "a vertex off a cylinder";
+    }
+    std::sort(lengths.begin(), lengths.end());
+    for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(lengths[k], truth[k], 1e-4 * truth[k] + 10 * tol) << "arc " << k << ": " << describe(rec);
+    SurfaceJudge ja(A), jb(B);
+    verticesOffSurfaces(rec, ja, jb, tol);
+    if (watch.failed()) ++failed;
+    if (verbose() || watch.failed())
+      std::printf("[bspline] steinmetz-open seed %u: %s; %zu x %zu patches, %zu patch pairs, %.3f s -> %s\n", seed, what.c_str(), run.patchesA,
+                  run.patchesB, run.patchPairs, run.seconds, describe(rec).c_str());
+  }
+  std::printf("[bspline] steinmetz-open %d face pairs, %d failed, %.2f s; %d with the singular point on a knot line; %d incomplete\n", runs,
+              failed, seconds, onKnot, incomplete);
+  EXPECT_LE(incomplete, runs / 4) << "more than a quarter of the face pairs incomplete";
 }
 
 }  // namespace
