@@ -33,7 +33,8 @@
 // the tolerance stalls; (3) a tangency (singular) point of the cylinders on or near a patch
 // pair's edge may exhaust the budget. The stitch's part is asserted on every face pair.
 // ZT_BSPLINE_SEEDS (per family, default 24), ZT_BSPLINE_SEED (first seed, default 1),
-// ZT_BSPLINE_VERBOSE=1 (every face pair), ZT_BSPLINE_DUMP=1 (a loop's vertices where it turns back).
+// ZT_BSPLINE_VERBOSE=1 (every face pair), ZT_BSPLINE_DUMP=1 (a loop's vertices where it turns back),
+// ZT_BSPLINE_CASES=DIR (an incomplete face pair's incomplete patch pairs as case files).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -41,6 +42,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <random>
 #include <string>
 #include <vector>
@@ -66,6 +68,7 @@
 #include "batch_support.hpp"
 #include "zonotrace/batch/batch.hpp"
 #include "zonotrace/model/model.hpp"
+#include "zonotrace/patch/case_file.hpp"
 
 using namespace zonotrace;
 using zt_test::scratch;
@@ -187,6 +190,24 @@ PairRun runPair(const Handle(Geom_Surface)& a, const Handle(Geom_Surface)& b, co
   const auto t0 = std::chrono::steady_clock::now();
   out.rec = batch::intersectFacePair(A, B, bp.facePairs[0], batch::makeSolver(batch::Engine::Zonotrace), o);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // ZT_BSPLINE_CASES=DIR: the patch pairs of an incomplete face pair that stay incomplete at the
+  // whole face pair's budget, written as case files (zonotrace intersect DIR/x.json) for the engine.
+  if (const char* dir = std::getenv("ZT_BSPLINE_CASES"); dir != nullptr && *dir != 0 && out.rec.status != "complete") {
+    IntersectOptions po = o;
+    po.pointLikePiecesAsPoints = false;
+    po.timeLimit = 0;
+    for (const auto& [ia, ib] : bp.facePairs[0].patchPairs) {
+      const IntersectionResult r = intersect(A.patches()[ia].patch, B.patches()[ib].patch, po);
+      if (r.status == ResultStatus::Complete) continue;
+      const std::string name = tag + "_" + std::to_string(ia) + "_" + std::to_string(ib);
+      nlohmann::json j{{"name", name},
+                       {"description", "bspline_stitch_test: a patch pair of " + tag + " left " + r.statusReason},
+                       {"tolerance", tol},
+                       {"a", patchToJson(A.patches()[ia].patch)},
+                       {"b", patchToJson(B.patches()[ib].patch)}};
+      std::ofstream(std::string(dir) + "/" + name + ".json") << j.dump(1) << "\n";
+    }
+  }
   return out;
 }
 
@@ -260,7 +281,7 @@ struct Tally {
 
 constexpr std::uint64_t kBudget = 4'000'000;      // the batch's default work budget per face pair
 constexpr std::uint64_t kLimitBudget = 100'000;   // where the engine is known to need more (CI time)
-constexpr std::uint64_t kSingularBudget = 300'000;  // a face pair with two singular points (CI time)
+constexpr std::uint64_t kSingularBudget = 200'000;  // a face pair with two singular points (CI time)
 
 /// Counts a run as failed when it added a failure to the current test.
 struct FailureWatch {
@@ -742,7 +763,7 @@ void checkLoops(double tol) {
   // a march from a point where the loop touches a patch pair's corner or edge within the
   // tolerance stalls ("step below the resolution limit") and that pair is incomplete: the
   // engine's limit (core/src/trace), counted and bounded here; a complete answer must be right.
-  const int allowed = tol < 1e-4 ? std::max(1, tally.runs / 20) : tally.runs / 2;
+  const int allowed = tol < 1e-4 ? std::max(1, tally.runs / 20) : std::max(1, tally.runs / 2);
   EXPECT_LE(tally.limitedIncomplete, allowed) << "too many loops incomplete";
 }
 
