@@ -34,7 +34,7 @@ foreach(folder ${ZT_TEST_FOLDERS})
     # smaller budget (its incomplete results are only counted).
     set(_zt_env "ZT_PROPERTY_COUNT=1000;ZT_STITCH_SPLITS=20")
     if(ZT_SANITIZE)
-      set(_zt_env "ZT_PROPERTY_COUNT=120;ZT_PROPERTY_BUDGET=200000;ZT_PROPERTY_DEADLINE=10;ZT_STITCH_SPLITS=3")
+      set(_zt_env "ZT_PROPERTY_COUNT=120;ZT_PROPERTY_TANGENT_COUNT=3;ZT_PROPERTY_BUDGET=200000;ZT_PROPERTY_DEADLINE=10;ZT_STITCH_SPLITS=3")
     endif()
     gtest_discover_tests(zt_test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ENVIRONMENT "${_zt_env}")
   endif()

@@ -97,10 +97,21 @@
 
 namespace zonotrace::testing {
 
-enum class Family { LoopBesideLine, ParallelCurves, TwoLoops, TinyLoop, SpherePole, ConeApex };
+enum class Family {
+  LoopBesideLine, ParallelCurves, TwoLoops, TinyLoop, SpherePole, ConeApex,
+  // Tangential: the height field touches the plane along a curve (f = A·ℓ², A·ℓ²·Q, A·Q²).
+  TangentLine, TangentLineLoop, TangentCircle
+};
+/// The transversal families (the 1000-pair property test) and the touching ones (their own test:
+/// a tangential curve is certified by the second-order band, which costs more per pair).
 inline constexpr std::array<Family, 6> kAllFamilies{Family::LoopBesideLine, Family::ParallelCurves,
                                                     Family::TwoLoops,       Family::TinyLoop,
                                                     Family::SpherePole,     Family::ConeApex};
+inline constexpr std::array<Family, 3> kTangentFamilies{Family::TangentLine, Family::TangentLineLoop,
+                                                        Family::TangentCircle};
+inline constexpr std::array<Family, 9> kEveryFamily{
+    Family::LoopBesideLine, Family::ParallelCurves, Family::TwoLoops,        Family::TinyLoop,     Family::SpherePole,
+    Family::ConeApex,       Family::TangentLine,    Family::TangentLineLoop, Family::TangentCircle};
 
 inline const char* familyName(Family f) {
   switch (f) {
@@ -110,12 +121,15 @@ inline const char* familyName(Family f) {
     case Family::TinyLoop: return "tiny-loop";
     case Family::SpherePole: return "sphere-pole";
     case Family::ConeApex: return "cone-apex";
+    case Family::TangentLine: return "tangent-line";
+    case Family::TangentLineLoop: return "tangent-loop";
+    case Family::TangentCircle: return "tangent-circle";
   }
   return "?";
 }
 
 inline std::optional<Family> familyFromName(std::string_view s) {
-  for (Family f : kAllFamilies)
+  for (Family f : kEveryFamily)
     if (s == familyName(f)) return f;
   return std::nullopt;
 }
@@ -464,7 +478,10 @@ struct AdversarialPair {
   BezierPatch a, b;
   double tolerance = 1e-6;
   std::vector<TruthComponent> truth;
-  double minCrossingAngle = 0;   ///< radians, smallest angle between the surfaces along the truth
+  double minCrossingAngle = 0;   ///< radians, smallest angle between the surfaces along the transversal truth
+  /// Tangential families: near the touching truth the surfaces are ≥ κ·d² apart (d the distance
+  /// from it), so a point within e of both surfaces lies within √(e/κ) of it; 0 for the others.
+  double touchCurvature = 0;
   double separation = std::numeric_limits<double>::infinity();  ///< min distance between components
   std::string description;       ///< parameters and variants
 
@@ -787,25 +804,58 @@ inline AdversarialPair generate(Family f, std::uint64_t seed) {
           const double D2 = rect.reach(w, ax, ay, ax + 0.5 * L * bx, ay + 0.5 * L * by);
           return 2 * D1 * D1 * D2 + 2 * D2 * D2 * D1;
         };
+      } else if (f == Family::TangentLine) {
+        // No crossing angle: the curvature across the line is 2A, drawn below.
+        gradMin = 0;
+        Wmin = 0.05;
+        steepPerA = [&](double w) { return 2 * rect.reach(w, ax, ay, ax, ay); };
+      } else if (f == Family::TangentLineLoop) {
+        // A transversal loop of radius r at `gap` beside the tangential line: |∇f| = A ℓ² |∇Q| on it.
+        r = rng.logu(20 * tol, 1e-2);
+        gap = rng.logu(10 * tol, 1e-2);
+        gradMin = 2 * r * gap * gap;
+        Wmin = 1.2 * (r + gap) / 0.15;
+        steepPerA = [&](double w) {
+          const double D = rect.reach(w, ax, ay, ax, ay) + r + gap;
+          return 4 * D * D * D;
+        };
+      } else if (f == Family::TangentCircle) {
+        r = rng.logu(1e-3, 0.1);
+        gradMin = 0;
+        Wmin = 1.3 * r / 0.15;
+        steepPerA = [&](double w) {
+          const double D = rect.reach(w, ax, ay, ax, ay);
+          return 4 * D * D * D;
+        };
       } else {  // TinyLoop
         r = rng.logu(20 * tol, 1e-3);
         gradMin = 2 * r;
         Wmin = 1.3 * r / 0.15;
         steepPerA = [&](double w) { return 2 * rect.reach(w, ax, ay, ax, ay); };
       }
-      A = std::tan(theta) / gradMin;
+      // Tangential families: the curvature across the tangential curve (f's second derivative
+      // there, 2A resp. 8Ar²) is drawn instead of a crossing angle.
+      const bool touching = f == Family::TangentLine || f == Family::TangentCircle;
+      A = f == Family::TangentLine     ? rng.logu(0.2, 5.0)
+          : f == Family::TangentCircle ? rng.logu(0.2, 5.0) / (4 * r * r)
+                                       : std::tan(theta) / gradMin;
       W = std::max(W, Wmin);
       while (A * steepPerA(W) > kMaxSlope && W * 0.85 >= Wmin) W *= 0.85;
       if (A * steepPerA(W) > kMaxSlope) A = kMaxSlope / steepPerA(W);
       out.minCrossingAngle = std::atan(A * gradMin);
-      if (out.minCrossingAngle >= kMinAngle) break;
+      if (touching || out.minCrossingAngle >= kMinAngle) break;
     }
-    if (f == Family::LoopBesideLine) d += " r=" + fmt("%.6g", r) + " gap=" + fmt("%.6g", gap);
+    if (f == Family::LoopBesideLine || f == Family::TangentLineLoop) d += " r=" + fmt("%.6g", r) + " gap=" + fmt("%.6g", gap);
+    if (f == Family::TangentCircle) d += " r=" + fmt("%.6g", r);
     if (f == Family::ParallelCurves) d += " sep=" + fmt("%.6g", sep);
     if (f == Family::TwoLoops) d += " r1=" + fmt("%.6g", r) + " r2=" + fmt("%.6g", r2) + " gap=" + fmt("%.6g", gap);
     if (f == Family::TinyLoop) d += " r=" + fmt("%.6g", r);
     d += " draws=" + std::to_string(attempts + 1);
     A *= sgnA;
+    // |f| ≥ κ d² near the touching curve (d ≤ its neighbourhood; a factor 2 to spare for the loop).
+    if (f == Family::TangentLine) out.touchCurvature = std::fabs(A);
+    if (f == Family::TangentLineLoop) out.touchCurvature = 0.5 * std::fabs(A) * gap * (2 * r + gap);
+    if (f == Family::TangentCircle) out.touchCurvature = std::fabs(A) * r * r;
     const double Wx = W * rect.ax, Wy = W * rect.ay;
     const double X0 = rect.X0(W, ax), Y0 = rect.Y0(W, ay);
     // Coordinates relative to a point (px, py), as affine polynomials in (u, v).
@@ -842,6 +892,26 @@ inline AdversarialPair generate(Family f, std::uint64_t seed) {
       F = A * (Q1 * Q2);
       out.truth.push_back(TruthComponent::arc({c1x, c1y, 0}, {1, 0, 0}, {0, 1, 0}, r, 0, 0, true));
       out.truth.push_back(TruthComponent::arc({c2x, c2y, 0}, {1, 0, 0}, {0, 1, 0}, r2, 0, 0, true));
+    } else if (f == Family::TangentLine) {
+      // The line through the anchor along b; f = A ℓ² ≥ 0 touches z = 0 along it.
+      const Poly2 L = nL[0] * relX(ax) + nL[1] * relY(ay);
+      F = A * (L * L);
+      const auto [s0, s1] = clipLine({ax, ay, 0}, {bx, by, 0}, X0, X0 + Wx, Y0, Y0 + Wy);
+      out.truth.push_back(TruthComponent::segment(s0, s1));
+    } else if (f == Family::TangentLineLoop) {
+      const Poly2 Xc = relX(ax), Yc = relY(ay);
+      const Poly2 L = nL[0] * Xc + nL[1] * Yc + Poly2::affine(-(r + gap), 0, 0);
+      const Poly2 Q = Xc * Xc + Yc * Yc + Poly2::affine(-r * r, 0, 0);
+      F = A * (L * L * Q);
+      const Vec3 pl{ax + (r + gap) * nL[0], ay + (r + gap) * nL[1], 0};
+      const auto [s0, s1] = clipLine(pl, {bx, by, 0}, X0, X0 + Wx, Y0, Y0 + Wy);
+      out.truth.push_back(TruthComponent::segment(s0, s1));
+      out.truth.push_back(TruthComponent::arc({ax, ay, 0}, {1, 0, 0}, {0, 1, 0}, r, 0, 0, true));
+    } else if (f == Family::TangentCircle) {
+      const Poly2 Xc = relX(ax), Yc = relY(ay);
+      const Poly2 Q = Xc * Xc + Yc * Yc + Poly2::affine(-r * r, 0, 0);
+      F = A * (Q * Q);
+      out.truth.push_back(TruthComponent::arc({ax, ay, 0}, {1, 0, 0}, {0, 1, 0}, r, 0, 0, true));
     } else {
       const Poly2 Xc = relX(ax), Yc = relY(ay);
       F = A * (Xc * Xc + Yc * Yc + Poly2::affine(-r * r, 0, 0));

@@ -143,8 +143,18 @@ void checkOnePair(Family f, std::uint64_t seed) {
       EXPECT_EQ(pr.count(Kind::ClosedLoop), 0);
       EXPECT_GE(pr.count(Kind::OpenCurve), 1);
       break;
+    case Family::TangentLine: EXPECT_EQ(pr.count(Kind::OpenCurve), 1); break;
+    case Family::TangentLineLoop:
+      EXPECT_EQ(pr.count(Kind::ClosedLoop), 1);
+      EXPECT_EQ(pr.count(Kind::OpenCurve), 1);
+      EXPECT_GT(pr.separation, 9 * tol);
+      break;
+    case Family::TangentCircle: EXPECT_EQ(pr.count(Kind::ClosedLoop), 1); break;
   }
-  EXPECT_GT(pr.minCrossingAngle, 0.0);
+  // The touching families have no crossing angle (the surfaces are tangent along the truth).
+  if (f != Family::TangentLine && f != Family::TangentCircle) {
+    EXPECT_GT(pr.minCrossingAngle, 0.0);
+  }
   // Determinism.
   const zts::AdversarialPair again = zts::generate(f, seed);
   ASSERT_EQ(again.a.points(), pr.a.points());
@@ -178,7 +188,8 @@ void checkOnePair(Family f, std::uint64_t seed) {
     }
   }
   // Completeness (2): dense sampling of each patch against the other.
-  const double far = tol + 2 * (tol / 10) / std::sin(pr.minCrossingAngle);
+  double far = pr.minCrossingAngle > 0 ? tol + 2 * (tol / 10) / std::sin(pr.minCrossingAngle) : 0.0;
+  if (pr.touchCurvature > 0) far = std::max(far, tol + std::sqrt((tol / 10) / pr.touchCurvature));
   for (int dir = 0; dir < 2; ++dir) {
     const zts::OraclePatch& X = dir == 0 ? oa : ob;
     const zts::OraclePatch& Y = dir == 0 ? ob : oa;
@@ -234,7 +245,7 @@ TEST_P(AdversarialGenerator, TruthStaysInsideBothDomainsOverManySeeds) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Families, AdversarialGenerator, ::testing::ValuesIn(zts::kAllFamilies),
+INSTANTIATE_TEST_SUITE_P(Families, AdversarialGenerator, ::testing::ValuesIn(zts::kEveryFamily),
                          [](const ::testing::TestParamInfo<Family>& info) {
                            std::string s = zts::familyName(info.param);
                            for (char& c : s)

@@ -94,18 +94,10 @@ TEST_P(IntersectCase, Matches) {
               GetParam().c_str(), seconds, closed, open, r.isolatedPoints.size(), r.overlaps.size(), vertices,
               zt::toString(r.status));
 
-  // Status and topology. A tangential curve inside both patches is traced but not certified
-  // (docs/DESIGN.md "What is not certified"): there the answer must be an honest incomplete that
-  // names the tangential zone and lists it; everything else about the curves is checked as usual.
-  const bool tangentialCase = GetParam() == "cylinder-plane-tangent-line";
-  if (tangentialCase) {
-    EXPECT_EQ(r.status, zt::ResultStatus::Incomplete);
-    EXPECT_NE(r.statusReason.find("tangential"), std::string::npos) << r.statusReason;
-    EXPECT_FALSE(r.unresolved.empty());
-  } else {
-    EXPECT_EQ(r.status, zt::ResultStatus::Complete) << r.statusReason;
-    EXPECT_TRUE(r.unresolved.empty()) << r.unresolved.size() << " unresolved pairs";
-  }
+  // Status and topology: every public case is complete, the tangential line of
+  // cylinder-plane-tangent-line included (proven by the second-order band, docs/DESIGN.md).
+  EXPECT_EQ(r.status, zt::ResultStatus::Complete) << r.statusReason;
+  EXPECT_TRUE(r.unresolved.empty()) << r.unresolved.size() << " unresolved pairs";
   EXPECT_EQ(closed, ex.closedLoops);
   EXPECT_EQ(open, ex.openCurves);
   EXPECT_EQ(static_cast<int>(r.isolatedPoints.size()), ex.isolatedPoints);

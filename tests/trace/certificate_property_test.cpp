@@ -94,7 +94,14 @@ struct Verdict {
 Verdict check(const zts::AdversarialPair& pr, const zt::IntersectionResult& res) {
   Verdict v;
   const double tol = pr.tolerance;
-  const double sinA = std::sin(std::max(pr.minCrossingAngle, 1e-6));
+  // How far from the truth a point within e of both surfaces can be: e / sin(angle) across a
+  // transversal curve, √(e/κ) beside a touching one (AdversarialPair::touchCurvature).
+  const double sinA = std::sin(pr.minCrossingAngle);
+  const auto reach = [&](double e) {
+    double r = pr.minCrossingAngle > 0 ? 2 * e / sinA : 0.0;
+    if (pr.touchCurvature > 0) r = std::max(r, std::sqrt(2 * e / pr.touchCurvature));
+    return r;
+  };
   const zts::OraclePatch oa = zts::toOracle(pr.a), ob = zts::toOracle(pr.b);
   auto inUnit = [](const zt::Point2& p) {
     return p[0] >= -1e-12 && p[0] <= 1 + 1e-12 && p[1] >= -1e-12 && p[1] <= 1 + 1e-12;
@@ -115,7 +122,7 @@ Verdict check(const zts::AdversarialPair& pr, const zt::IntersectionResult& res)
       return;
     }
     const double dt = pr.distanceToTruth(p);
-    const double allow = tol + 2 * (eA + eB) / sinA;
+    const double allow = tol + reach(eA + eB);
     if (!(dt <= allow)) {
       ++spurious;
       if (dt > worstSpurious) worstSpurious = dt;
@@ -148,7 +155,7 @@ Verdict check(const zts::AdversarialPair& pr, const zt::IntersectionResult& res)
   if (!res.overlaps.empty()) v.fail(std::to_string(res.overlaps.size()) + " overlap region(s); the truth has none");
 
   // (a) coverage, nearest chord tracked along each component's ordered samples.
-  const double thr = 1.1 * tol + 2 * eMax / sinA;
+  const double thr = 1.1 * tol + reach(eMax);
   for (std::size_t ci = 0; ci < pr.truth.size(); ++ci) {
     const auto& comp = pr.truth[ci];
     std::size_t hint = 0, missing = 0, firstMissing = 0;
@@ -265,9 +272,13 @@ std::string summary(const zt::IntersectionResult& r) {
   return os.str();
 }
 
-TEST(CertificateProperty, CompleteResultsAreRight) {
+// Runs `count` pairs (env `countVar`, default `defaultCount`) split over `famList`; asserts none
+// complete and wrong, and fewer than `maxIncompletePct` % incomplete within the default budget
+// (watchdog cancellations, which the machine's load decides, counted apart).
+void runProperty(const std::vector<Family>& famList, const char* countVar, const char* defaultCount,
+                 double maxIncompletePct) {
   const std::uint64_t base = std::stoull(env("ZT_PROPERTY_SEED", "1"));
-  const int count = std::stoi(env("ZT_PROPERTY_COUNT", "1000"));
+  const int count = std::stoi(env(countVar, defaultCount));
   const std::uint64_t defaultBudget = zt::IntersectOptions{}.workBudget;
   const bool engineBudget = env("ZT_PROPERTY_BUDGET").empty();
   const std::uint64_t budget = engineBudget ? defaultBudget : std::stoull(env("ZT_PROPERTY_BUDGET"));
@@ -285,12 +296,12 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
     ASSERT_TRUE(fam.has_value()) << "unknown family " << only.substr(0, colon);
     jobs.push_back({*fam, std::stoull(only.substr(colon + 1))});
   } else {
-    const int nf = static_cast<int>(zts::kAllFamilies.size());
+    const int nf = static_cast<int>(famList.size());
     for (int fi = 0; fi < nf; ++fi) {
-      const std::string name = zts::familyName(zts::kAllFamilies[static_cast<std::size_t>(fi)]);
+      const std::string name = zts::familyName(famList[static_cast<std::size_t>(fi)]);
       if (!families.empty() && ("," + families + ",").find("," + name + ",") == std::string::npos) continue;
       const int n = count / nf + (fi < count % nf ? 1 : 0);
-      for (int k = 0; k < n; ++k) jobs.push_back({zts::kAllFamilies[static_cast<std::size_t>(fi)], base + k});
+      for (int k = 0; k < n; ++k) jobs.push_back({famList[static_cast<std::size_t>(fi)], base + k});
     }
   }
 
@@ -403,7 +414,7 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
               static_cast<unsigned long long>(base), jobs.size(), static_cast<unsigned long long>(budget), deadline);
   std::printf("  %-12s %6s %15s %11s %6s %9s %9s  %s\n", "family", "count", "complete-right", "incomplete", "WRONG",
               "mean s", "max s", "(slowest seed) incomplete reasons");
-  for (Family f : zts::kAllFamilies) {
+  for (Family f : zts::kEveryFamily) {
     if (!stats.count(f)) continue;
     const auto& s = stats[f];
     std::string reasons;
@@ -433,9 +444,22 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
   for (const auto& w : wrongList) std::printf("%s\n", w.c_str());
   EXPECT_EQ(wrong, 0) << wrong << " complete result(s) were wrong; see the WRONG lines above";
   if (engineBudget && only.empty()) {
-    EXPECT_LT(100.0 * (inc - cancelled), 1.0 * n) << inc - cancelled << " of " << n
-                                                  << " pairs incomplete within the engine's default work budget";
+    EXPECT_LT(100.0 * (inc - cancelled), maxIncompletePct * n)
+        << inc - cancelled << " of " << n << " pairs incomplete within the engine's default work budget";
   }
+}
+
+TEST(CertificateProperty, CompleteResultsAreRight) {
+  runProperty({zts::kAllFamilies.begin(), zts::kAllFamilies.end()}, "ZT_PROPERTY_COUNT", "1000", 1.0);
+}
+
+// Touching surfaces (a tangential line, a loop beside one, a tangential circle): a complete answer
+// is proven by the second-order band (certify/tangential_band.hpp); where the band does not close
+// within the budget the answer is an honest `incomplete`. None may be complete and wrong; at most
+// the stated share incomplete (measured on seeds 1–20 per family: see bench/README.md).
+TEST(CertificateProperty, TangentialCompleteResultsAreRight) {
+  if (!env("ZT_PROPERTY_ONLY").empty()) return;  // a single pair runs in the test above
+  runProperty({zts::kTangentFamilies.begin(), zts::kTangentFamilies.end()}, "ZT_PROPERTY_TANGENT_COUNT", "9", 75.0);
 }
 
 }  // namespace

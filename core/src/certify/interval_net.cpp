@@ -41,6 +41,26 @@ IntervalNet::IntervalNet(const BezierPatch& patch) : p_(patch.degreeU()), q_(pat
       for (int c = 0; c < 4; ++c) d[static_cast<std::size_t>(c)] = Interval(q_) * (H(i, j + 1)[c] - H(i, j)[c]);
       dv_.push_back(d);
     }
+  const auto Du = [&](int i, int j) -> const std::array<Interval, 4>& { return du_[static_cast<std::size_t>(i * (q_ + 1) + j)]; };
+  const auto Dv = [&](int i, int j) -> const std::array<Interval, 4>& { return dv_[static_cast<std::size_t>(i * q_ + j)]; };
+  for (int i = 0; i + 1 < p_; ++i)
+    for (int j = 0; j <= q_; ++j) {
+      std::array<Interval, 4> d;
+      for (std::size_t c = 0; c < 4; ++c) d[c] = Interval(p_ - 1) * (Du(i + 1, j)[c] - Du(i, j)[c]);
+      duu_.push_back(d);
+    }
+  for (int i = 0; i < p_; ++i)
+    for (int j = 0; j < q_; ++j) {
+      std::array<Interval, 4> d;
+      for (std::size_t c = 0; c < 4; ++c) d[c] = Interval(q_) * (Du(i, j + 1)[c] - Du(i, j)[c]);
+      duv_.push_back(d);
+    }
+  for (int i = 0; i <= p_; ++i)
+    for (int j = 0; j + 1 < q_; ++j) {
+      std::array<Interval, 4> d;
+      for (std::size_t c = 0; c < 4; ++c) d[c] = Interval(q_ - 1) * (Dv(i, j + 1)[c] - Dv(i, j)[c]);
+      dvv_.push_back(d);
+    }
 }
 
 namespace {
@@ -185,6 +205,133 @@ HomogeneousJet IntervalNet::evaluate(const Interval& u, const Interval& v) const
       const auto& d = dv_[static_cast<std::size_t>(i * q_ + j)];
       for (std::size_t c = 0; c < 4; ++c) jet.hv[c] += d[c] * b;
     }
+  return jet;
+}
+
+namespace {
+
+// Σ_ij net_ij · B_i^m(U) · B_j^n(V) over an m × n-degree net stored row-major ((n+1) per row).
+std::array<Interval, 4> sumNet(const std::vector<std::array<Interval, 4>>& net, int m, int n, const Interval* bu,
+                               const Interval* bv) {
+  std::array<Interval, 4> out{};
+  if (m < 0 || n < 0) return out;
+  for (int i = 0; i <= m; ++i)
+    for (int j = 0; j <= n; ++j) {
+      const Interval b = bu[i] * bv[j];
+      const auto& x = net[static_cast<std::size_t>(i * (n + 1) + j)];
+      for (std::size_t c = 0; c < 4; ++c) out[c] += x[c] * b;
+    }
+  return out;
+}
+
+}  // namespace
+
+HomogeneousJet2 IntervalNet::evaluate2(const Interval& u, const Interval& v) const {
+  // Plain interval Bernstein sums (B_i^n(U) = C(n,i) U^i (1−U)^(n−i)); used on small boxes only.
+  Interval bu[kMaxDegree + 1], bv[kMaxDegree + 1], bu1[kMaxDegree + 1], bv1[kMaxDegree + 1], bu2[kMaxDegree + 1],
+      bv2[kMaxDegree + 1];
+  bernstein(p_, u, bu);
+  bernstein(q_, v, bv);
+  bernstein(p_ - 1, u, bu1);
+  bernstein(q_ - 1, v, bv1);
+  if (p_ >= 2) bernstein(p_ - 2, u, bu2);
+  if (q_ >= 2) bernstein(q_ - 2, v, bv2);
+  HomogeneousJet2 jet;
+  jet.h = sumNet(h_, p_, q_, bu, bv);
+  jet.hu = sumNet(du_, p_ - 1, q_, bu1, bv);
+  jet.hv = sumNet(dv_, p_, q_ - 1, bu, bv1);
+  jet.huu = sumNet(duu_, p_ - 2, q_, bu2, bv);
+  jet.huv = sumNet(duv_, p_ - 1, q_ - 1, bu1, bv1);
+  jet.hvv = sumNet(dvv_, p_, q_ - 2, bu, bv2);
+  return jet;
+}
+
+namespace {
+
+// Coefficients c[0..n] (stride `stride`) of a Bernstein polynomial on [0,1] replaced, in place,
+// by enclosures of its coefficients on [a,b] (a < b, any reals): two de Casteljau cuts, the left
+// part at t and the right part at t' (or the other way round when b = 0, so that no division
+// by zero occurs). t' is an interval holding the exact ratio, so the result encloses the exact
+// coefficients.
+void cutTo(std::array<Interval, 4>* c, int n, int stride, double a, double b) {
+  const auto at = [&](int i) -> std::array<Interval, 4>& { return c[static_cast<std::ptrdiff_t>(i) * stride]; };
+  const auto left = [&](const Interval& t) {  // keep [0, t]: c_i ← the first point of level i
+    const Interval s = Interval(1.0) - t;
+    for (int k = 1; k <= n; ++k)
+      for (int i = n; i >= k; --i)
+        for (std::size_t x = 0; x < 4; ++x) at(i)[x] = s * at(i - 1)[x] + t * at(i)[x];
+  };
+  const auto right = [&](const Interval& t) {  // keep [t, 1]: c_i ← the last point of level n − i
+    const Interval s = Interval(1.0) - t;
+    for (int k = 1; k <= n; ++k)
+      for (int i = 0; i <= n - k; ++i)
+        for (std::size_t x = 0; x < 4; ++x) at(i)[x] = s * at(i)[x] + t * at(i + 1)[x];
+  };
+  if (b != 0) {
+    left(Interval(b));                       // [0, b]
+    right(Interval(a) / Interval(b));        // its [a/b, 1] = [a, b]
+  } else {
+    right(Interval(a));                      // [a, 1]
+    left(-Interval(a) / (Interval(1.0) - Interval(a)));  // its [0, (0 − a)/(1 − a)] = [a, 0]
+  }
+}
+
+void hullInto(std::array<Interval, 4>& acc, const std::array<Interval, 4>& x, bool first) {
+  for (std::size_t c = 0; c < 4; ++c) acc[c] = first ? x[c] : hull(acc[c], x[c]);
+}
+
+}  // namespace
+
+HomogeneousJet2 IntervalNet::enclose2(double u0, double u1, double v0, double v1) const {
+  std::vector<std::array<Interval, 4>> n = h_;
+  const int stride = q_ + 1;
+  for (int j = 0; j <= q_; ++j) cutTo(&n[static_cast<std::size_t>(j)], p_, stride, u0, u1);
+  for (int i = 0; i <= p_; ++i) cutTo(&n[static_cast<std::size_t>(i * stride)], q_, 1, v0, v1);
+  const auto N = [&](int i, int j) -> const std::array<Interval, 4>& { return n[static_cast<std::size_t>(i * stride + j)]; };
+  const Interval wu = Interval(u1) - Interval(u0), wv = Interval(v1) - Interval(v0);
+  HomogeneousJet2 jet;
+  bool f0 = true, fu = true, fv = true, fuu = true, fuv = true, fvv = true;
+  for (int i = 0; i <= p_; ++i)
+    for (int j = 0; j <= q_; ++j) {
+      hullInto(jet.h, N(i, j), f0);
+      f0 = false;
+      std::array<Interval, 4> d;
+      if (i < p_) {
+        for (std::size_t c = 0; c < 4; ++c) d[c] = Interval(p_) * (N(i + 1, j)[c] - N(i, j)[c]);
+        hullInto(jet.hu, d, fu);
+        fu = false;
+      }
+      if (j < q_) {
+        for (std::size_t c = 0; c < 4; ++c) d[c] = Interval(q_) * (N(i, j + 1)[c] - N(i, j)[c]);
+        hullInto(jet.hv, d, fv);
+        fv = false;
+      }
+      if (i + 1 < p_) {
+        for (std::size_t c = 0; c < 4; ++c)
+          d[c] = Interval(p_ * (p_ - 1)) * (N(i + 2, j)[c] - Interval(2.0) * N(i + 1, j)[c] + N(i, j)[c]);
+        hullInto(jet.huu, d, fuu);
+        fuu = false;
+      }
+      if (i < p_ && j < q_) {
+        for (std::size_t c = 0; c < 4; ++c)
+          d[c] = Interval(p_ * q_) * (N(i + 1, j + 1)[c] - N(i + 1, j)[c] - N(i, j + 1)[c] + N(i, j)[c]);
+        hullInto(jet.huv, d, fuv);
+        fuv = false;
+      }
+      if (j + 1 < q_) {
+        for (std::size_t c = 0; c < 4; ++c)
+          d[c] = Interval(q_ * (q_ - 1)) * (N(i, j + 2)[c] - Interval(2.0) * N(i, j + 1)[c] + N(i, j)[c]);
+        hullInto(jet.hvv, d, fvv);
+        fvv = false;
+      }
+    }
+  for (std::size_t c = 0; c < 4; ++c) {
+    jet.hu[c] /= wu;
+    jet.hv[c] /= wv;
+    jet.huu[c] /= sqr(wu);
+    jet.huv[c] /= wu * wv;
+    jet.hvv[c] /= sqr(wv);
+  }
   return jet;
 }
 

@@ -10,6 +10,8 @@
 //   H(U,V)   ⊆ Σ_ij H_ij · B_i^p(U) · B_j^q(V)
 //   H_u(U,V) ⊆ p Σ_ij (H_{i+1,j} − H_ij) · B_i^{p−1}(U) · B_j^q(V)     (hodograph)
 //   H_v(U,V) ⊆ q Σ_ij (H_{i,j+1} − H_ij) · B_i^p(U) · B_j^{q−1}(V)
+//   H_uu, H_uv, H_vv likewise from the second differences (evaluate2; the tangential band
+//   certificate, tangential_band.hpp, needs them)
 // with B_i^n(U) ⊆ C(n,i) · U^i · (1 − U)^{n−i}, every operation in outward-rounded interval
 // arithmetic (arith/interval.hpp). Inclusion isotonicity of interval arithmetic is the whole
 // proof; the enclosures are exact up to rounding for point intervals and overestimate the
@@ -27,17 +29,34 @@ struct HomogeneousJet {
   std::array<Interval, 4> h, hu, hv;
 };
 
+/// The same with the second partials.
+struct HomogeneousJet2 {
+  std::array<Interval, 4> h, hu, hv, huu, huv, hvv;
+};
+
 class IntervalNet {
  public:
   explicit IntervalNet(const BezierPatch& patch);
   /// Encloses H, H_u, H_v over U × V.
   HomogeneousJet evaluate(const Interval& u, const Interval& v) const;
+  /// Encloses H and its first and second partials over U × V (any real U, V).
+  HomogeneousJet2 evaluate2(const Interval& u, const Interval& v) const;
+  /// The same over the box [u0,u1] × [v0,v1] (u0 < u1, v0 < v1, any reals), tight: the net is
+  /// cut to the box by interval de Casteljau steps (at u1, then at u0/u1 of the left part; the
+  /// same in v) and each quantity is the hull of its sub-net's (differenced) coefficients
+  /// (convex hull property), divided by the box widths per derivative order. The width of each
+  /// enclosure is the quantity's true variation over the box plus rounding, not Σ|coefficient|
+  /// times the box width as for the Bernstein sums of evaluate2.
+  HomogeneousJet2 enclose2(double u0, double u1, double v0, double v1) const;
   /// Encloses the weight w over U × V (for the positivity check of rational patches).
   Interval weight(const Interval& u, const Interval& v) const;
 
  private:
   int p_, q_;
   std::vector<std::array<Interval, 4>> h_, du_, dv_;  // nets of H, ΔuH (p × (q+1)), ΔvH ((p+1) × q)
+  // Second differences: ΔuuH ((p−1) × (q+1)), ΔuvH (p × q), ΔvvH ((p+1) × (q−1)), scaled by
+  // p(p−1), pq, q(q−1); empty where the degree is 1.
+  std::vector<std::array<Interval, 4>> duu_, duv_, dvv_;
 };
 
 }  // namespace zonotrace::certify

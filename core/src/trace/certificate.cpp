@@ -363,6 +363,43 @@ double SpatialCover::tubeHalfWidth(const Enclosure& ea, const Enclosure& eb, con
   return best;
 }
 
+bool SpatialCover::coversPiece(const Vec3& c, const Vec3& g1, const Vec3& g2, const Vec3& radius, double tol) const {
+  Vec3 corner[4];
+  AxisBox box;
+  double scale = tol;
+  for (int k = 0; k < 4; ++k) {
+    corner[k] = c + ((k & 1) ? 1.0 : -1.0) * g1 + ((k & 2) ? 1.0 : -1.0) * g2;
+    for (std::size_t i = 0; i < 3; ++i) {
+      box.lo[i] = k == 0 ? corner[k][i] : std::min(box.lo[i], corner[k][i]);
+      box.hi[i] = k == 0 ? corner[k][i] : std::max(box.hi[i], corner[k][i]);
+    }
+  }
+  for (std::size_t i = 0; i < 3; ++i) scale = std::max({scale, std::fabs(c[i]) + std::fabs(g1[i]) + std::fabs(g2[i])});
+  // Corners (two sums per coordinate) and distances in floating point: a few ulps of the scale.
+  const double limit = tol - norm(radius) - 64 * kEps * scale;
+  if (!(limit > 0)) return false;
+  const auto within = [&](const Vec3& a, const Vec3& b) {
+    for (const Vec3& x : corner)
+      if (!(segmentDistance(x, a, b) <= limit)) return false;
+    return true;
+  };
+  for (const Vec3& p : points_)
+    if (within(p, p)) return true;
+  for (std::size_t li = 0; li < lines_.size(); ++li) {
+    const AxisBox& lb = lineBoxes_[li];
+    bool near = true;
+    for (std::size_t i = 0; i < 3 && near; ++i) near = box.lo[i] <= lb.hi[i] + tol && box.hi[i] >= lb.lo[i] - tol;
+    if (!near) continue;
+    const auto& l = lines_[li];
+    const std::size_t n = l.size();
+    if (n == 1 && within(l[0], l[0])) return true;
+    const std::size_t segs = closed_[li] ? n : (n > 0 ? n - 1 : 0);
+    for (std::size_t k = 0; k < segs; ++k)
+      if (within(l[k], l[(k + 1) % n])) return true;
+  }
+  return false;
+}
+
 double SpatialCover::distance(const Vec3& p) const {
   double d = 1e300;
   for (const Vec3& x : points_) d = std::min(d, norm(p - x));

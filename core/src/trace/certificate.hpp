@@ -72,6 +72,10 @@ class SpatialCover {
   /// of the given curves passing near the pieces; +inf if none. Where it is not much smaller than
   /// the pieces, refinement cannot make O thin (the surfaces touch along the curve).
   double tubeHalfWidth(const Enclosure& a, const Enclosure& b, const std::vector<bool>& onlyCurves, double tol) const;
+  /// True if every point of the piece { c + s·g1 + t·g2 + e : |s|,|t| ≤ 1, |e_k| ≤ radius_k }
+  /// is within tol of one chord or point: the distance to one segment is convex, so its maximum
+  /// over the parallelogram is at one of its 4 corners, and e adds at most |radius|.
+  bool coversPiece(const Vec3& c, const Vec3& g1, const Vec3& g2, const Vec3& radius, double tol) const;
   /// Distance from p to the nearest chord or point.
   double distance(const Vec3& p) const;
 

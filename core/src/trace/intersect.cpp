@@ -39,6 +39,7 @@
 
 #include "trace/certificate.hpp"
 #include "zonotrace/certify/boundary_roots.hpp"
+#include "zonotrace/certify/tangential_band.hpp"
 #include "zonotrace/enclose/enclosure.hpp"
 #include "zonotrace/patch/case_file.hpp"
 #include "zonotrace/trace/link.hpp"
@@ -98,6 +99,18 @@ enum class LeafState { Queued, Explained, Refined, Reported };
 constexpr double kNoTube = 1e300;
 // Refinement near a tangential curve goes on while the tube ratio falls by this factor per level.
 constexpr double kTubeShrink = 1.5;
+// ... or while the second-order band's half-width falls by this factor per level (it falls as
+// the pieces' size^1.5, i.e. 8× per level of quarter-size children, where the band can close)
+// and the size it needs is at most kBandReach times smaller than the pair's (so at most three
+// more levels: a band that would need leaves of a hundredth of this pair's size along a whole
+// curve is reported as a zone now rather than spending the budget),
+constexpr double kBandShrink = 2;
+constexpr double kBandReach = 64;
+// ... or, while no band can be proven (the pair too large for the curvature across the curve to
+// dominate its enclosure), for this many levels.
+constexpr int kBandFailLevels = 2;
+// Sub-ranges along the curve a band may be cut into to be checked against the output's chords.
+constexpr int kMaxBandPieces = 64;
 
 struct LeafRecord {
   BoxPair pair;
@@ -112,6 +125,11 @@ struct LeafRecord {
   std::size_t origin = 0;                       // the first-level leaf it descends from
   double parentTube = kNoTube;                  // the parent's tube ratio (tubeThinning)
   double tube = kNoTube;                        // its own, once measured
+  bool byBand = false;                          // explained by the tangential band (bandCovers)
+  certify::TangentialBand bandProof;            // its band, once proven (kept for re-checks)
+  double parentBand = kNoTube;                  // the parent's band half-width (inf: not proven)
+  double band = kNoTube;                        // its own, once measured
+  int bandFails = 0;                            // levels in a row without a band
 };
 
 constexpr std::size_t kNone = static_cast<std::size_t>(-1);
@@ -120,7 +138,7 @@ class Tracer {
  public:
   Tracer(const BezierPatch& a, const BezierPatch& b, const IntersectOptions& o)
       : A(a), B(b), opt(o), ctx{a, b, o.tolerance, o.cancel, &singulars}, margin(chordMargin(a, b, o.tolerance)),
-        roots(a, b) {
+        roots(a, b), bands(a, b) {
     if (o.timeLimit > 0)
       ctx.deadline = started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                    std::chrono::duration<double>(o.timeLimit));
@@ -232,6 +250,8 @@ class Tracer {
         leaves.back().kind = l.kind;
         leaves.back().origin = currentOrigin == kNone ? leaves.size() - 1 : currentOrigin;
         leaves.back().parentTube = currentOrigin == kNone ? kNoTube : currentTube;
+        leaves.back().parentBand = currentOrigin == kNone ? kNoTube : currentBand;
+        leaves.back().bandFails = currentOrigin == kNone ? 0 : currentBandFails;
         queue.push_back(leaves.size() - 1);
     }
   }
@@ -572,6 +592,7 @@ class Tracer {
   }
 
   bool stillExplained(LeafRecord& L) {
+    if (L.byBand) return bandCovers(L);
     if (!L.byRoots) return spatiallyCovered(L.pair);
     std::vector<std::size_t> unmatched;
     return crossingsMatch(L, unmatched);
@@ -708,12 +729,115 @@ class Tracer {
     // around the curve narrows only in proportion to the leaves, so refining would spend the whole
     // budget along the curve. A leaf in that band is reported as a tangential zone at once, unless
     // the pieces lie on either side of the curve (then refinement makes the tube thin).
-    if (nearTangentialCurve(L.pair) && !tubeThinning(L)) {
-      report(i, "tangential zone: surfaces touch along a curve; not certified at this tolerance");
-      incomplete("tangential curve not certified (zone reported)");
-      return;
+    if (nearTangentialCurve(L.pair)) {
+      if (bandCovers(L)) {
+        L.state = LeafState::Explained;
+        L.byRoots = false;
+        L.byBand = true;
+        return;
+      }
+      if (!bandNarrowing(L) && !tubeThinning(L)) {
+        if (std::getenv("ZT_DEBUG_CERT")) {
+          const BoxPair& p = L.pair;
+          std::fprintf(stderr, "zone band=%g parent=%g fails=%d a=[%.17g,%.17g]x[%.17g,%.17g] b=[%.17g,%.17g]x[%.17g,%.17g]\n", L.band,
+                       L.parentBand, L.bandFails, p.a.u0, p.a.u1, p.a.v0, p.a.v1, p.b.u0, p.b.u1, p.b.v0, p.b.v1);
+        }
+        report(i, "tangential zone: surfaces touch along a curve; not certified at this tolerance");
+        incomplete("tangential curve not certified (zone reported)");
+        return;
+      }
     }
     refine(i, "singular leaf not covered by the output");
+  }
+
+  // The second-order band (certify/tangential_band.hpp) around the nearest tangential curve: true
+  // if every intersection point of the pair is proven within the tolerance of the output. Records
+  // the band's half-width on the leaf (inf where no band could be proven).
+  bool bandCovers(LeafRecord& L) {
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const double tol = (1 - 2 * kRedundant) * opt.tolerance;
+    if (!L.bandProof.state) {
+      Param4 base;
+      L.band = kInf;
+      if (!tangentialBase(L.pair, base)) return false;
+      L.bandProof = bands.prepare(L.pair, base, 0.25 * tol);
+    }
+    const certify::TangentialBand& band = L.bandProof;
+    if (band.valid && band.empty) return true;
+    if (!band.valid) {
+      if (std::getenv("ZT_DEBUG_CERT")) std::fprintf(stderr, "band: %s (w=%g)\n", band.why.c_str(), width(L.pair));
+      return false;
+    }
+    L.band = band.halfWidth3D;
+    if (std::getenv("ZT_DEBUG_CERT"))
+      std::fprintf(stderr, "band: half-width %g (w=%g) alpha %g beta %g gamma %g rho %g\n", band.halfWidth3D, width(L.pair),
+                   band.alpha, band.beta, band.gamma, band.rho);
+    if (!(band.halfWidth3D < tol)) return false;
+    refreshCover();
+    std::vector<std::pair<double, double>> todo{{band.bLo, band.bHi}};
+    int cuts = 0;
+    while (!todo.empty()) {
+      const auto [b0, b1] = todo.back();
+      todo.pop_back();
+      const certify::BandPiece pc = bands.piece(band, b0, b1);
+      if (cover.coversPiece(pc.centre, pc.g1, pc.g2, pc.radius, tol)) continue;
+      const double bm = 0.5 * (b0 + b1);
+      if (++cuts > kMaxBandPieces || !(bm > b0 && bm < b1)) return false;
+      todo.push_back({b0, bm});
+      todo.push_back({bm, b1});
+    }
+    return true;
+  }
+
+  // Refine a pair near a tangential curve while its band narrows fast enough to close (or, for a
+  // few levels, while none could be proven yet); otherwise it is reported as a tangential zone.
+  bool bandNarrowing(LeafRecord& L) {
+    if (!std::isfinite(L.band)) {
+      L.bandFails += 1;
+      return L.bandFails <= kBandFailLevels;
+    }
+    L.bandFails = 0;
+    const double need = std::pow(L.band / ((1 - 2 * kRedundant) * opt.tolerance), 2.0 / 3.0);
+    if (need > kBandReach) return false;
+    return L.parentBand == kNoTube || !std::isfinite(L.parentBand) || L.band * kBandShrink <= L.parentBand;
+  }
+
+  // A point of the tangential curves near the pair: the nearest chord point (in parameters) to
+  // the pair's centre, moved onto the tangency by Newton where that converges. Any point would
+  // keep the band sound; one on the curve keeps it thin.
+  bool tangentialBase(const BoxPair& p, Param4& out) const {
+    const Param4 c = centre(p);
+    double best = std::numeric_limits<double>::infinity();
+    Param4 nearest{};
+    for (const auto& cur : curves) {
+      if (!cur.tangential || cur.q.empty()) continue;
+      const std::size_t n = cur.q.size();
+      const std::size_t segs = cur.closed ? n : n - 1;
+      for (std::size_t k = 0; k < std::max<std::size_t>(segs, 1); ++k) {
+        const Param4& a = cur.q[k];
+        const Param4& b = cur.q[segs == 0 ? k : (k + 1) % n];
+        double dd = 0, dc = 0;
+        for (std::size_t j = 0; j < 4; ++j) {
+          dd += (b[j] - a[j]) * (b[j] - a[j]);
+          dc += (c[j] - a[j]) * (b[j] - a[j]);
+        }
+        const double w = dd > 0 ? std::clamp(dc / dd, 0.0, 1.0) : 0.0;
+        Param4 x;
+        double d2 = 0;
+        for (std::size_t j = 0; j < 4; ++j) {
+          x[j] = a[j] + w * (b[j] - a[j]);
+          d2 += (x[j] - c[j]) * (x[j] - c[j]);
+        }
+        if (d2 < best) {
+          best = d2;
+          nearest = x;
+        }
+      }
+    }
+    if (!std::isfinite(best)) return false;
+    Param4 located;
+    out = locateSingularPoint(A, B, nearest, opt.tolerance, located) ? located : nearest;
+    return true;
   }
 
   // True if refinement makes the tube around the nearest tangential chord thin faster than the
@@ -828,6 +952,8 @@ class Tracer {
     if (!sr.complete) incomplete("refinement search stopped (work budget or cancellation)");
     currentOrigin = leaves[i].origin;
     currentTube = leaves[i].tube;
+    currentBand = leaves[i].band;
+    currentBandFails = leaves[i].bandFails;
     for (const Leaf& l : sr.leaves) {
       if (l.kind != LeafKind::Overlap && l.kind != LeafKind::Unresolved && l.pair.a == pair.a && l.pair.b == pair.b) {
         report(i, "refinement made no progress");
@@ -846,12 +972,15 @@ class Tracer {
   MarchContext ctx;
   Param4 margin;
   certify::BoundaryRootFinder roots;
+  certify::TangentialBandCertifier bands;
   std::uint64_t spent = 0;
   std::size_t vertexCount = 0;
   bool outputFull = false;
   std::chrono::steady_clock::time_point started = std::chrono::steady_clock::now();
   std::size_t currentOrigin = kNone;  // while refining: the refined leaf's origin
   double currentTube = kNoTube;       // while refining: the refined leaf's tube ratio
+  double currentBand = kNoTube;       // ... its band half-width
+  int currentBandFails = 0;           // ... and its levels without a band
   std::vector<char> reportedOrigins;
   double overlapScale = 0;
   bool stopped = false, verified = false;

@@ -1,0 +1,79 @@
+#pragma once
+// Where the intersection can be inside a box pair that a tangential curve passes: a second-order
+// enclosure, so that the band around the curve is certified thin without leaves of the
+// tolerance's size (first-order enclosures of the two pieces cannot separate points where the
+// surfaces are only δ²-apart, δ the distance from the curve).
+//
+// Setting. F̃(q) = X_A(u,v)·w_B(s,t) − X_B(s,t)·w_A(u,v) (homogeneous, zero exactly where
+// S_A = S_B: weights > 0), q = (x, y), x = (u,v), y = (s,t). A base point q* near the tangential
+// curve (any point: only the tightness depends on how close it is), Q the hull of the pair's 4D
+// box and q*, Δ = q − q*. Per component, Taylor with Lagrange remainder on the segment q*→q ⊂ Q:
+//     F̃(q) = F̃(q*) + J̃*Δ + ½ Δᵀ H̃ Δ,   H̃ ∈ [H] (interval Hessians over Q, interval_net.hpp).
+// Frame: n ≈ the common normal at q*, E = (e1, e2) ⟂ n (any floating-point n, E with [E n]
+// invertible). Split Δy = D·Δx + z with D = −(EᵀJ̃y)⁻¹ EᵀJ̃x (floating point: any D is exact here,
+// since z is defined by the split). For a solution q of F̃ = 0:
+//   (1) tangential rows: G z = −(EᵀF̃* + R₁Δx + ½ EᵀΔᵀHΔ), G = EᵀJ̃y, R₁ = EᵀJ̃x + G D ≈ 0,
+//       so z is second order small (z ∈ the interval solution, ∩ Δy − DΔx);
+//   (2) normal row, with K = [I; D], N = [0; I], Δ = KΔx + Nz:
+//       Δxᵀ M Δx = −2(n·F̃* + r·Δx + c·z) − 2ΔxᵀC z − zᵀN̄z,
+//       M = KᵀH_nK (the relative second fundamental form), C = KᵀH_nN, N̄ = NᵀH_nN, H_n = Σ n_c H_c,
+//       r = J̃xᵀn + DᵀJ̃yᵀn and c = J̃yᵀn (both ≈ 0 at a tangency). |right side| ≤ ρ.
+// In the eigenframe P = (p1, p2) of mid(M) (Δx = a p1 + b p2; p1 across the curve, |λ| large;
+// p2 along it, λ ≈ 0) with α, β, γ the entries of PᵀMP:
+//       |α| a² ≤ ρ + 2|β||a||b| + |γ| b²   ⇒   |a| ≤ A(|b|) = (β̄|b| + √(β̄²b² + α̲(γ̄b² + ρ)))/α̲.
+// So every intersection point of the pair has A's parameters in the thin region
+// {x* + a p1 + b p2 : b ∈ [b], |a| ≤ A(|b|)}, and its 3D point lies in the pieces returned by
+// `piece` (mean-value form of S_A over a box holding that region). Every step is interval
+// arithmetic with outward rounding over the input patches' exact polynomials; the only
+// floating-point quantities (n, E, D, P, the pieces' centres) are exact by construction
+// (they define the split) or carry their rounding in the pieces' radii.
+//
+// Size: A(|b|) ≈ √(γ̄/α)·|b| + √(ρ/α) with γ̄ and ρ growing as the pair's size ℓ (and ℓ³): the band's
+// half-width falls as ℓ^1.5, so the pairs that prove a band of width tol are ~tol^(2/3) long,
+// not tol. Where α's enclosure contains 0 (a higher-order tangency, or the pair too large for
+// its curvature to dominate) no band is returned.
+#include <memory>
+#include <string>
+
+#include "zonotrace/patch/bezier_patch.hpp"
+#include "zonotrace/search/box_pair_search.hpp"
+
+namespace zonotrace::certify {
+
+/// { centre + s·g1 + t·g2 + e : |s|, |t| ≤ 1, |e_c| ≤ radius_c } in 3D.
+struct BandPiece {
+  Vec3 centre{}, g1{}, g2{}, radius{};
+};
+
+struct BandState;  // the proven bounds piece() needs (tangential_band.cpp)
+
+struct TangentialBand {
+  bool valid = false;  ///< false: no band could be proven (`why` says why)
+  bool empty = false;  ///< valid and the pair holds no intersection point at all
+  std::string why;
+  double bLo = 0, bHi = 0;   ///< range of b (along the curve) over the pair's A box
+  double halfWidth3D = 0;    ///< upper bound of the band's 3D half-width across the curve
+  double alpha = 0, beta = 0, gamma = 0, rho = 0;  ///< the bounds above (α̲, β̄, γ̄, ρ), for diagnostics
+  std::shared_ptr<const BandState> state;          ///< for piece(); the geometry never changes
+};
+
+class TangentialBandCertifier {
+ public:
+  TangentialBandCertifier(const BezierPatch& a, const BezierPatch& b);
+  ~TangentialBandCertifier();
+  TangentialBandCertifier(const TangentialBandCertifier&) = delete;
+  TangentialBandCertifier& operator=(const TangentialBandCertifier&) = delete;
+
+  /// Proves the band for `pair` around `base` (A's and B's parameters). Either patch may carry
+  /// the band's parameters x; the one given first is tried first and the other only when its
+  /// band is not under `goodEnough` (3D half-width): the thinner is returned.
+  TangentialBand prepare(const BoxPair& pair, const std::array<double, 4>& base, double goodEnough) const;
+  /// The 3D points of the band's part with b ∈ [b0, b1] ⊆ [bLo, bHi] lie in the returned piece.
+  BandPiece piece(const TangentialBand& band, double b0, double b1) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace zonotrace::certify
