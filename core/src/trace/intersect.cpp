@@ -111,6 +111,9 @@ constexpr double kBandReach = 64;
 constexpr int kBandFailLevels = 2;
 // Sub-ranges along the curve a band may be cut into to be checked against the output's chords.
 constexpr int kMaxBandPieces = 64;
+// Work units charged per band proof (both orientations: about as many net evaluations as 16
+// Krawczyk steps), so that the work budget bounds the band's cost like every other certificate's.
+constexpr std::uint64_t kBandWork = 16;
 
 struct LeafRecord {
   BoxPair pair;
@@ -761,6 +764,7 @@ class Tracer {
       L.band = kInf;
       if (!tangentialBase(L.pair, base)) return false;
       L.bandProof = bands.prepare(L.pair, base, 0.25 * tol);
+      spent += kBandWork;
     }
     const certify::TangentialBand& band = L.bandProof;
     if (band.valid && band.empty) return true;
