@@ -110,6 +110,94 @@ TEST(IntervalNet, EnclosesValueAndDerivativesOverRandomBoxes) {
   EXPECT_EQ(checked, 300 * 10 * 8);
 }
 
+// Second partials in long double (differences of the net, Bernstein sums); any real (u, v).
+void referenceSecond(const BezierPatch& P, LD u, LD v, LD huu[4], LD huv[4], LD hvv[4]) {
+  const int p = P.degreeU(), q = P.degreeV();
+  auto bern = [](int n, LD t, std::vector<LD>& b) {
+    b.assign(static_cast<std::size_t>(std::max(n, 0) + 1), 0);
+    if (n < 0) return;
+    for (int i = 0; i <= n; ++i) {
+      LD c = 1;
+      for (int k = 1; k <= i; ++k) c = c * (n - i + k) / k;
+      LD x = c;
+      for (int k = 0; k < i; ++k) x *= t;
+      for (int k = i; k < n; ++k) x *= 1 - t;
+      b[static_cast<std::size_t>(i)] = x;
+    }
+  };
+  std::vector<LD> bu, bv, bu1, bv1, bu2, bv2;
+  bern(p, u, bu);
+  bern(q, v, bv);
+  bern(p - 1, u, bu1);
+  bern(q - 1, v, bv1);
+  bern(p - 2, u, bu2);
+  bern(q - 2, v, bv2);
+  auto H = [&](int i, int j, int c) -> LD {
+    const LD w = P.weight(i, j);
+    return c == 3 ? w : w * static_cast<LD>(P.point(i, j)[static_cast<std::size_t>(c)]);
+  };
+  for (int c = 0; c < 4; ++c) {
+    huu[c] = huv[c] = hvv[c] = 0;
+    for (int i = 0; i + 2 <= p; ++i)
+      for (int j = 0; j <= q; ++j)
+        huu[c] += LD(p) * (p - 1) * (H(i + 2, j, c) - 2 * H(i + 1, j, c) + H(i, j, c)) * bu2[static_cast<std::size_t>(i)] *
+                  bv[static_cast<std::size_t>(j)];
+    for (int i = 0; i < p; ++i)
+      for (int j = 0; j < q; ++j)
+        huv[c] += LD(p) * q * (H(i + 1, j + 1, c) - H(i + 1, j, c) - H(i, j + 1, c) + H(i, j, c)) *
+                  bu1[static_cast<std::size_t>(i)] * bv1[static_cast<std::size_t>(j)];
+    for (int i = 0; i <= p; ++i)
+      for (int j = 0; j + 2 <= q; ++j)
+        hvv[c] += LD(q) * (q - 1) * (H(i, j + 2, c) - 2 * H(i, j + 1, c) + H(i, j, c)) * bu[static_cast<std::size_t>(i)] *
+                  bv2[static_cast<std::size_t>(j)];
+  }
+}
+
+// enclose2 (the net cut to the box, hull of its differences) and evaluate2 (Bernstein sums) hold
+// the value and the first and second partials at every point of random boxes: widths 1e-12–1,
+// inside [0,1]², straddling its edges, wholly outside it, and ending at 0 (the cut's other order).
+TEST(IntervalNet, SecondOrderJetsEncloseOverRandomBoxes) {
+  std::mt19937_64 rng(20261215);
+  std::uniform_real_distribution<double> t(0, 1), wlog(-12, 0);
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const BezierPatch P = randomPatch(rng, trial % 2 == 1);
+    const certify::IntervalNet net(P);
+    for (int box = 0; box < 10; ++box) {
+      const double wu = std::pow(10.0, wlog(rng)), wv = std::pow(10.0, wlog(rng));
+      double u0 = t(rng) * (1 - wu), v0 = t(rng) * (1 - wv);
+      if (box % 5 == 1) u0 -= 0.5 * wu;  // straddles u = 0
+      if (box % 5 == 2) u0 = -wu;        // ends at u = 0
+      if (box % 5 == 3) v0 = 1 + 0.1 * t(rng);  // outside in v
+      const double u1 = box % 5 == 2 ? 0.0 : u0 + wu, v1 = v0 + wv;
+      if (!(u0 < u1) || !(v0 < v1)) continue;
+      const certify::HomogeneousJet2 cut = net.enclose2(u0, u1, v0, v1);
+      const certify::HomogeneousJet2 sums = net.evaluate2(Interval(u0, u1), Interval(v0, v1));
+      for (int s = 0; s < 6; ++s) {
+        const LD fu = s == 0 ? 0 : s == 1 ? 1 : t(rng), fv = s == 2 ? 0 : s == 3 ? 1 : t(rng);
+        const LD u = std::min<LD>(u1, u0 + (static_cast<LD>(u1) - u0) * fu);
+        const LD v = std::min<LD>(v1, v0 + (static_cast<LD>(v1) - v0) * fv);
+        LD h[4], hu[4], hv[4], huu[4], huv[4], hvv[4];
+        referenceJet(P, u, v, h, hu, hv);
+        referenceSecond(P, u, v, huu, huv, hvv);
+        for (const certify::HomogeneousJet2* j : {&cut, &sums}) {
+          const char* which = j == &cut ? "enclose2" : "evaluate2";
+          for (std::size_t c = 0; c < 4; ++c) {
+            ASSERT_TRUE(contains(j->h[c], h[c])) << which << " value c=" << c << " trial " << trial << " box " << box;
+            ASSERT_TRUE(contains(j->hu[c], hu[c])) << which << " du c=" << c << " trial " << trial << " box " << box;
+            ASSERT_TRUE(contains(j->hv[c], hv[c])) << which << " dv c=" << c << " trial " << trial << " box " << box;
+            ASSERT_TRUE(contains(j->huu[c], huu[c])) << which << " duu c=" << c << " trial " << trial << " box " << box;
+            ASSERT_TRUE(contains(j->huv[c], huv[c])) << which << " duv c=" << c << " trial " << trial << " box " << box;
+            ASSERT_TRUE(contains(j->hvv[c], hvv[c])) << which << " dvv c=" << c << " trial " << trial << " box " << box;
+          }
+        }
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 300 * 10 * 6 * 9 / 10);
+}
+
 // Plane A: (u,v) -> (u, v, 0); plane B: (s,t) -> (s, t, t - alpha - beta s) written at degree
 // (1+eu, 1+ev) by exact elevation (affine maps: control points at the equally spaced values).
 BezierPatch affinePatch(int p, int q, const std::function<Vec3(double, double)>& f) {
