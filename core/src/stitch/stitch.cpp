@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <string>
 
@@ -173,55 +174,19 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
     return (endInfo(x).place == EndPlace::Knot && endInfo(y).place == EndPlace::Knot) || isSeam(x, y);
   };
   const auto joinable = [&](std::size_t x) { return endInfo(x).place == EndPlace::Knot || endInfo(x).place == EndPlace::FaceEdge; };
-  // The ends x and y are neighbours: each lies in the closure of the domain of the other's patch
-  // pair, in both parameter planes. A coordinate in which both lie on the face's own edge is not
-  // compared (the face may close onto itself there: a seam, whose two edges are one curve in 3D).
-  // Slack: rounding of the mapped box edges and of the engine's edge solutions.
-  const auto onFaceEdge = [&](double t, double lo, double hi) {
-    const double s = 1e-9 * std::max({1.0, std::fabs(lo), std::fabs(hi)});
-    return std::fabs(t - lo) <= s || std::fabs(t - hi) <= s;
-  };
-  const auto inside = [](double t, double lo, double hi) {
-    const double s = 1e-6 * (hi - lo) + 1e-12 * std::max({1.0, std::fabs(lo), std::fabs(hi)});
-    return t >= lo - s && t <= hi + s;
-  };
-  const auto adjacent = [&](std::size_t x, std::size_t y) {
-    const IntersectionCurve &cx = pieces[x / 2].curve, &cy = pieces[y / 2].curve;
-    const std::size_t kx = endIndex(x), ky = endIndex(y);
-    const Piece &px = pieces[x / 2], &py = pieces[y / 2];
-    for (int plane = 0; plane < 2; ++plane)
-      for (int c = 0; c < 2; ++c) {
-        const Point2& qx = plane == 0 ? cx.uvA[kx] : cx.stB[kx];
-        const Point2& qy = plane == 0 ? cy.uvA[ky] : cy.stB[ky];
-        const ParamBox& face = plane == 0 ? o.faceA : o.faceB;
-        const ParamBox& bx = plane == 0 ? px.boxA : px.boxB;
-        const ParamBox& by = plane == 0 ? py.boxA : py.boxB;
-        const double flo = c == 0 ? face.u0 : face.v0, fhi = c == 0 ? face.u1 : face.v1;
-        const std::size_t ci = static_cast<std::size_t>(c);
-        if (onFaceEdge(qx[ci], flo, fhi) && onFaceEdge(qy[ci], flo, fhi)) continue;
-        if (!inside(qx[ci], c == 0 ? by.u0 : by.v0, c == 0 ? by.u1 : by.v1)) return false;
-        if (!inside(qy[ci], c == 0 ? bx.u0 : bx.v0, c == 0 ? bx.u1 : bx.v1)) return false;
-      }
-    return true;
-  };
   // Junction candidates: compatible ends within 2·tol of different pieces (or the two ends of one
-  // long piece: a seam), neighbours in both parameter planes. An end with no such neighbour falls
-  // back to every compatible end within 2·tol.
+  // long piece: a seam). Parameters do not decide: near a patch corner a curve passing the corner
+  // diagonally ends a little past the neighbour's box (3e-5 at tolerance 1e-3), and at a tangency
+  // the ends' parameters are only known to about 1e-7.
   const std::size_t m = ends.size();
   std::vector<std::vector<std::size_t>> cand(m);  // by index into `ends`
-  std::vector<char> adjacentCand(m, 0);
   for (std::size_t a = 0; a < m; ++a)
     for (std::size_t b = a + 1; b < m; ++b) {
       const std::size_t x = ends[a], y = ends[b];
-      if (x / 2 == y / 2 && isShort[x / 2]) continue;
+      if (x / 2 == y / 2 && (isShort[x / 2] || !isSeam(x, y))) continue;  // a piece closes only at a seam
       if (!compatible(x, y) || dist3(endPoint(x), endPoint(y)) > 2 * tol) continue;
-      const bool adj = adjacent(x, y);
-      if (adj && !adjacentCand[a]) cand[a].clear();
-      if (adj && !adjacentCand[b]) cand[b].clear();
-      if (adj || !adjacentCand[a]) cand[a].push_back(b);
-      if (adj || !adjacentCand[b]) cand[b].push_back(a);
-      adjacentCand[a] = adjacentCand[a] || adj;
-      adjacentCand[b] = adjacentCand[b] || adj;
+      cand[a].push_back(b);
+      cand[b].push_back(a);
     }
   // Groups (union-find): a short piece's two ends; junction candidates; and an end on the face's
   // edge or labelled `branch` with every end within 2·tol of it, as evidence of a branch point (or
@@ -277,7 +242,11 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
       if (!isShort[ends[a] / 2]) bg[bfind(a)].push_back(a);
     for (const auto& g : bg) {
       if (g.empty()) continue;
-      bool branch = g.size() >= 3;
+      // A piece with both ends in the group (its chord within the junction distance: at a coarse
+      // tolerance, a piece just longer than 2·tol between two junctions) passes through it.
+      std::size_t meeting = 0;
+      for (std::size_t a : g) meeting += bfind(slot[ends[a] ^ 1u]) != bfind(a);
+      bool branch = meeting >= 3;
       for (std::size_t a : g)
         for (std::size_t b = 0; b < m && !branch; ++b)
           branch = endInfo(ends[b]).place == EndPlace::Branch && dist3(endPoint(ends[a]), endPoint(ends[b])) <= 2 * tol;
@@ -293,6 +262,7 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
   }
   std::vector<std::size_t> partner(2 * pieces.size(), SIZE_MAX);
   std::vector<char> walked(pieces.size(), 0);  // short pieces taken into a chain
+  std::vector<char> faceEdgeGroup(m, 0);       // by group root: a face-edge end is in the group
   for (const auto& g : groups) {
     if (g.empty()) continue;
     // The curves meeting here: ends of long pieces (a short piece passes through the group).
@@ -307,28 +277,50 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
                               }));
     }
 
-    // Walk from an end through the short pieces of the group, nearest candidate first, until the
-    // other curve's end (or a free end) is reached.
+    // Walk from an end through the short pieces of the group, nearest candidate first, to another
+    // curve's end; a short piece that leads nowhere (a touching point at a corner, entered first as
+    // the nearest) is given up and the next candidate tried (depth first, within a step budget).
+    // Where no curve end is reached (the curve leaves the face through short pieces), the greedy
+    // nearest-first walk to a free end.
+    const auto free = [&](std::size_t cur, std::size_t b) {
+      const std::size_t y = ends[b];
+      return partner[y] == SIZE_MAX && partner[ends[cur]] == SIZE_MAX && !atBranch[b] && !dropped[y / 2] &&
+             !(isShort[y / 2] && walked[y / 2] != 0) && find(b) == find(cur);
+    };
+    const auto byDistance = [&](std::size_t cur) {
+      std::vector<std::pair<double, std::size_t>> c;
+      for (std::size_t b : cand[cur])
+        if (free(cur, b)) c.emplace_back(dist3(endPoint(ends[cur]), endPoint(ends[b])), b);
+      std::sort(c.begin(), c.end());
+      return c;
+    };
+    const auto link = [&](std::size_t cur, std::size_t b) {
+      partner[ends[cur]] = ends[b];
+      partner[ends[b]] = ends[cur];
+    };
+    const auto unlink = [&](std::size_t cur, std::size_t b) { partner[ends[cur]] = partner[ends[b]] = SIZE_MAX; };
+    std::size_t steps = 0;
+    const std::function<bool(std::size_t)> toCurveEnd = [&](std::size_t cur) -> bool {
+      for (const auto& [d, b] : byDistance(cur)) {
+        if (++steps > 10000) return false;
+        const std::size_t y = ends[b];
+        link(cur, b);
+        if (!isShort[y / 2]) return true;
+        walked[y / 2] = 1;
+        if (toCurveEnd(slot[y ^ 1u])) return true;
+        walked[y / 2] = 0;
+        unlink(cur, b);
+      }
+      return false;
+    };
     const auto walk = [&](std::size_t from) {
-      std::size_t cur = from;
-      for (;;) {
-        std::size_t best = SIZE_MAX;
-        double bestD = INFINITY;
-        for (std::size_t b : cand[cur]) {
-          const std::size_t y = ends[b];
-          if (partner[y] != SIZE_MAX || partner[ends[cur]] != SIZE_MAX || atBranch[b] || dropped[y / 2]) continue;
-          if (isShort[y / 2] ? walked[y / 2] != 0 : false) continue;
-          if (find(b) != find(cur)) continue;
-          const double d = dist3(endPoint(ends[cur]), endPoint(y));
-          if (d < bestD) {
-            bestD = d;
-            best = b;
-          }
-        }
-        if (best == SIZE_MAX) return;
-        partner[ends[cur]] = ends[best];
-        partner[ends[best]] = ends[cur];
-        const std::size_t y = ends[best];
+      steps = 0;
+      if (toCurveEnd(from)) return;
+      for (std::size_t cur = from;;) {
+        const auto c = byDistance(cur);
+        if (c.empty()) return;
+        const std::size_t b = c.front().second, y = ends[b];
+        link(cur, b);
         if (!isShort[y / 2]) return;
         walked[y / 2] = 1;
         cur = slot[y ^ 1u];
@@ -370,18 +362,21 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
       for (std::size_t a : shorts)
         if (!walked[ends[a] / 2]) dropped[ends[a] / 2] = 1;
     }
-    if (faceEdge) continue;  // the curve leaves the face here
-    for (std::size_t a : g) {
-      const std::size_t x = ends[a];
-      if (dropped[x / 2] || atBranch[a] || partner[x] != SIZE_MAX || endInfo(x).place != EndPlace::Knot) continue;
-      unpaired(x);
-    }
+    faceEdgeGroup[find(g[0])] = faceEdge ? 1 : 0;  // the curve leaves the face here
   }
 
   // 3. Chains. Start from pieces with a free end (open chains), then the remaining cycles.
   std::vector<char> used(pieces.size(), 0);
+  struct ChainEnds {
+    std::size_t head = SIZE_MAX, tail = SIZE_MAX;  // end ids at the curve's front and back (open)
+    bool allShort = true;
+  };
+  std::vector<ChainEnds> chainEnds;
   const auto walk = [&](std::size_t start, bool startReversed) {
     StitchedCurve out;
+    ChainEnds ce;
+    ce.head = 2 * start + (startReversed ? 1 : 0);
+    ce.allShort = isShort[start] != 0;
     IntersectionCurve cur = pieces[start].curve;
     if (startReversed) reverseCurve(cur);
     used[start] = 1;
@@ -401,6 +396,7 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
       if (next % 2 == 1) reverseCurve(x);  // enter through its back: walk it backwards
       append(cur, x);
       used[pi] = 1;
+      ce.allShort = ce.allShort && isShort[pi] != 0;
       if (std::find(out.sources.begin(), out.sources.end(), pieces[pi].source) == out.sources.end())
         out.sources.push_back(pieces[pi].source);
       tailEnd = next ^ 1u;
@@ -413,6 +409,9 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
       cur.ends.clear();
     }
     out.curve = std::move(cur);
+    ce.tail = tailEnd;
+    if (out.curve.closed) ce.head = ce.tail = SIZE_MAX;
+    chainEnds.push_back(ce);
     return out;
   };
   for (std::size_t i = 0; i < pieces.size(); ++i) {
@@ -420,6 +419,7 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
     if (pieces[i].curve.closed) {
       used[i] = 1;
       res.curves.push_back({pieces[i].curve, {pieces[i].source}});
+      chainEnds.push_back({SIZE_MAX, SIZE_MAX, len[i] <= 4 * tol});  // a loop within the junction distance across: a point
       continue;
     }
     const bool frontFree = partner[2 * i] == SIZE_MAX, backFree = partner[2 * i + 1] == SIZE_MAX;
@@ -428,6 +428,33 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
   }
   for (std::size_t i = 0; i < pieces.size(); ++i)
     if (!dropped[i] && !used[i]) res.curves.push_back(walk(i, false));  // cycles
+
+  // 4. A chain of short pieces only (or a closed piece at most 2·tol across), every vertex within
+  //    10·tol of another curve, is a touching point or a cut corner of that curve found again and
+  //    is dropped: components closer than 10·tol may be joined (the engine's contract), and where
+  //    the surfaces cross at a small angle θ (a small loop is nearly tangent) a point within tol of
+  //    both lies up to tol / sin θ from the curve. Then the ends left free on knot
+  //    lines (not at a branch point, not where the curve leaves the face) are counted.
+  for (std::size_t c = res.curves.size(); c-- > 0;) {
+    if (!chainEnds[c].allShort) continue;
+    const IntersectionCurve& x = res.curves[c].curve;
+    const bool copy = std::all_of(x.points.begin(), x.points.end(), [&](const Point3& q) {
+      for (std::size_t d = 0; d < res.curves.size(); ++d)
+        if (d != c && !chainEnds[d].allShort && distanceToCurve(q, res.curves[d].curve) <= 10 * tol) return true;
+      return false;
+    });
+    if (copy) {
+      res.curves.erase(res.curves.begin() + static_cast<std::ptrdiff_t>(c));
+      chainEnds.erase(chainEnds.begin() + static_cast<std::ptrdiff_t>(c));
+      ++res.copiesDropped;
+    }
+  }
+  for (const ChainEnds& ce : chainEnds)
+    for (const std::size_t e : {ce.head, ce.tail}) {
+      if (e == SIZE_MAX || partner[e] != SIZE_MAX || slot[e] == SIZE_MAX) continue;
+      if (atBranch[slot[e]] || endInfo(e).place != EndPlace::Knot || faceEdgeGroup[find(slot[e])]) continue;
+      unpaired(e);
+    }
 
   // Isolated points: once, and not on a curve.
   for (const IsolatedPoint& ip : isolated) {

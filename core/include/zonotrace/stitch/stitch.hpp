@@ -24,25 +24,31 @@
 //      an earlier isolated point is dropped.
 //   3. Branch points: the ends of the long pieces are grouped by 3D distance alone (single
 //      linkage, near; parameters are no guide at a singular point, where the surfaces are
-//      tangent); a group of three or more ends, or near an end labelled `branch`, is a branch
-//      point: each of its ends is labelled `branch`, none is joined, and the short pieces near
-//      it are dropped.
+//      tangent); a group in which three or more pieces end (a piece with both ends in the group
+//      passes through it), or near an end labelled `branch`, is a branch point: each of its ends
+//      is labelled `branch`, none is joined, and the short pieces near it are dropped.
 //   4. Junctions: an end is *joinable* if it lies on its patch's edge at an interior knot line
 //      of the face, or on the face's boundary at a seam (a pair of ends on opposite edges of the
 //      same face). Two ends are junction candidates if both are joinable alike (knot and knot,
-//      or the two edges of a seam), near, of different pieces (or the two ends of one piece at a
-//      seam), and — preferred where one exists — neighbours: each lies in the closure of the
-//      other's patch-pair domain in both parameter planes (a coordinate in which both lie on
-//      the face's edge is not compared: a seam). From each curve end a chain is walked through
-//      the short pieces of its junction, nearest candidate first, to the next curve's end.
+//      or the two edges of a seam), near, and of different pieces (or the two ends of one long
+//      piece at a seam only: a piece leaving a knot line and coming back to it 3e-6 away, a loop's
+//      bulge past the knot, is not a loop); parameters do not decide (near a patch corner a curve passing it
+//      diagonally ends a little past the neighbour's box). From each curve end a chain is walked
+//      through the short pieces of its junction, nearest candidate first, depth first: a short
+//      piece that leads to no other curve end (a touching point at a corner) is given up for the
+//      next candidate; where no curve end is reached, the nearest-first walk to a free end.
 //   5. Chains of joined pieces become one curve, oriented so that the vertex order is monotone
 //      along it (each piece is reversed as needed; at a junction the two pieces' end vertices,
 //      both the engine's solutions on the knot line, are within the junction distance, and one
 //      of them is kept); a chain whose two ends join each other is a closed curve (its first
 //      vertex not repeated).
-//   6. Unjoined ends keep their labels (in the patch's terms: "a:u=1", ...); `knotEnds` counts
-//      the joinable knot-line ends left without a partner where no face edge is near (a
-//      stitching failure the caller reports).
+//   6. A chain of short pieces only, or a closed piece at most 2·tolerance across, whose every
+//      vertex lies within 10·tolerance of another curve is that curve's touching point or cut
+//      corner and is dropped (components closer than 10·tolerance may be joined; where the
+//      surfaces cross at a small angle θ a point within tolerance of both lies up to
+//      tolerance / sin θ from the curve). Unjoined ends keep their labels (in the patch's terms:
+//      "a:u=1", ...); `knotEnds` counts the knot-line ends of the output curves left without a
+//      partner where no face edge is near (a stitching failure the caller reports).
 // Assumption: the two pieces of one curve that meet at a knot line end within 2·tolerance of
 // each other. Each end is the engine's solution on its patch's edge (residual below
 // 1e-2·tolerance), so it holds unless the curve crosses the knot line at a grazing angle θ with
