@@ -276,6 +276,40 @@ void cutTo(std::array<Interval, 4>* c, int n, int stride, double a, double b) {
   }
 }
 
+// The same for 0 ≤ a < b ≤ 1 (every de Casteljau weight in [0,1]): ranges in upward rounding,
+// lower bounds by negation, as in evaluate's fast path — the general interval products of cutTo
+// cost several times more.
+void cutToUnit(std::array<Interval, 4>* c, int n, int stride, double a, double b) {
+  const auto at = [&](int i) -> std::array<Interval, 4>& { return c[static_cast<std::ptrdiff_t>(i) * stride]; };
+  Range r[kMaxDegree + 1][4];
+  for (int i = 0; i <= n; ++i)
+    for (std::size_t x = 0; x < 4; ++x) r[i][x] = {at(i)[x].lo(), at(i)[x].hi()};
+  {
+    UpwardRounding up;
+    // w·x for a weight w ∈ [wl, wh] ⊂ [0, 1] and a range x of any sign.
+    const auto scale = [](const Range& x, double wl, double wh) {
+      return Range{x.lo >= 0 ? mulDown(x.lo, wl) : mulDown(x.lo, wh), x.hi >= 0 ? x.hi * wh : x.hi * wl};
+    };
+    const auto mix = [&](const Range& p, double sl, double sh, const Range& q, double tl, double th) {
+      const Range x = scale(p, sl, sh), y = scale(q, tl, th);
+      return Range{addDown(x.lo, y.lo), x.hi + y.hi};
+    };
+    // Left part [0, b]: t = b exactly, s = 1 − b enclosed.
+    const double tb = b, sbl = -(b - 1.0), sbh = 1.0 - b;
+    for (int k = 1; k <= n; ++k)
+      for (int i = n; i >= k; --i)
+        for (std::size_t x = 0; x < 4; ++x) r[i][x] = mix(r[i - 1][x], sbl, sbh, r[i][x], tb, tb);
+    // Right part [a/b, 1] of it: t = a/b and s = 1 − t enclosed.
+    const double tl = -((-a) / b), th = a / b;
+    const double sl = -(th - 1.0), sh = 1.0 - tl;
+    for (int k = 1; k <= n; ++k)
+      for (int i = 0; i <= n - k; ++i)
+        for (std::size_t x = 0; x < 4; ++x) r[i][x] = mix(r[i][x], sl < 0 ? 0.0 : sl, sh, r[i + 1][x], tl < 0 ? 0.0 : tl, th);
+  }
+  for (int i = 0; i <= n; ++i)
+    for (std::size_t x = 0; x < 4; ++x) at(i)[x] = Interval(r[i][x].lo, r[i][x].hi);
+}
+
 void hullInto(std::array<Interval, 4>& acc, const std::array<Interval, 4>& x, bool first) {
   for (std::size_t c = 0; c < 4; ++c) acc[c] = first ? x[c] : hull(acc[c], x[c]);
 }
@@ -285,8 +319,9 @@ void hullInto(std::array<Interval, 4>& acc, const std::array<Interval, 4>& x, bo
 HomogeneousJet2 IntervalNet::enclose2(double u0, double u1, double v0, double v1) const {
   std::vector<std::array<Interval, 4>> n = h_;
   const int stride = q_ + 1;
-  for (int j = 0; j <= q_; ++j) cutTo(&n[static_cast<std::size_t>(j)], p_, stride, u0, u1);
-  for (int i = 0; i <= p_; ++i) cutTo(&n[static_cast<std::size_t>(i * stride)], q_, 1, v0, v1);
+  const bool unitU = u0 >= 0 && u1 <= 1 && u0 < u1, unitV = v0 >= 0 && v1 <= 1 && v0 < v1;
+  for (int j = 0; j <= q_; ++j) (unitU ? cutToUnit : cutTo)(&n[static_cast<std::size_t>(j)], p_, stride, u0, u1);
+  for (int i = 0; i <= p_; ++i) (unitV ? cutToUnit : cutTo)(&n[static_cast<std::size_t>(i * stride)], q_, 1, v0, v1);
   const auto N = [&](int i, int j) -> const std::array<Interval, 4>& { return n[static_cast<std::size_t>(i * stride + j)]; };
   const Interval wu = Interval(u1) - Interval(u0), wv = Interval(v1) - Interval(v0);
   HomogeneousJet2 jet;
