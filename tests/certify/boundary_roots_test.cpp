@@ -22,17 +22,25 @@ namespace {
 
 using LD = long double;
 
+// B_0^n(t) .. B_n^n(t) in long double, any real t (products, no pow of a negative base); none
+// for n < 0.
+void bernsteinLD(int n, LD t, std::vector<LD>& b) {
+  b.assign(static_cast<std::size_t>(std::max(n, 0) + 1), 0);
+  if (n < 0) return;
+  for (int i = 0; i <= n; ++i) {
+    LD c = 1;
+    for (int k = 1; k <= i; ++k) c = c * (n - i + k) / k;
+    LD x = c;
+    for (int k = 0; k < i; ++k) x *= t;
+    for (int k = i; k < n; ++k) x *= 1 - t;
+    b[static_cast<std::size_t>(i)] = x;
+  }
+}
+
 // Homogeneous value and partials in long double by de Casteljau on the net and its hodographs.
 void referenceJet(const BezierPatch& P, LD u, LD v, LD h[4], LD hu[4], LD hv[4]) {
   const int p = P.degreeU(), q = P.degreeV();
-  auto bern = [](int n, LD t, std::vector<LD>& b) {
-    b.assign(static_cast<std::size_t>(n + 1), 0);
-    for (int i = 0; i <= n; ++i) {
-      LD c = 1;
-      for (int k = 1; k <= i; ++k) c = c * (n - i + k) / k;
-      b[static_cast<std::size_t>(i)] = c * std::pow(t, static_cast<LD>(i)) * std::pow(1 - t, static_cast<LD>(n - i));
-    }
-  };
+  const auto bern = bernsteinLD;
   std::vector<LD> bu, bv, bu1, bv1;
   bern(p, u, bu);
   bern(q, v, bv);
@@ -113,18 +121,7 @@ TEST(IntervalNet, EnclosesValueAndDerivativesOverRandomBoxes) {
 // Second partials in long double (differences of the net, Bernstein sums); any real (u, v).
 void referenceSecond(const BezierPatch& P, LD u, LD v, LD huu[4], LD huv[4], LD hvv[4]) {
   const int p = P.degreeU(), q = P.degreeV();
-  auto bern = [](int n, LD t, std::vector<LD>& b) {
-    b.assign(static_cast<std::size_t>(std::max(n, 0) + 1), 0);
-    if (n < 0) return;
-    for (int i = 0; i <= n; ++i) {
-      LD c = 1;
-      for (int k = 1; k <= i; ++k) c = c * (n - i + k) / k;
-      LD x = c;
-      for (int k = 0; k < i; ++k) x *= t;
-      for (int k = i; k < n; ++k) x *= 1 - t;
-      b[static_cast<std::size_t>(i)] = x;
-    }
-  };
+  const auto bern = bernsteinLD;
   std::vector<LD> bu, bv, bu1, bv1, bu2, bv2;
   bern(p, u, bu);
   bern(q, v, bv);
