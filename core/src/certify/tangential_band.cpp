@@ -3,8 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 
 #include "certify/interval_net.hpp"
@@ -241,17 +239,6 @@ TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const Pair
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 2; ++j) rhs -= I(2.0) * delta[i] * C[i][j] * z[j] + z[i] * Hn[2 + i][2 + j] * z[j];
   m.rho = rhs.mag();
-  if (std::getenv("ZT_DEBUG_BAND")) {
-    I lin = dotF(n, f0) + r[0] * delta[0] + r[1] * delta[1], cz = cv[0] * z[0] + cv[1] * z[1], xcz, znz;
-    for (int i = 0; i < 2; ++i)
-      for (int j = 0; j < 2; ++j) {
-        xcz += I(2.0) * delta[i] * C[i][j] * z[j];
-        znz += z[i] * Hn[2 + i][2 + j] * z[j];
-      }
-    std::fprintf(stderr, "rho parts: f+r.dx %g  c.z %g  2dxCz %g  zNz %g | z %g %g | dx %g %g | C %g %g %g %g\n", lin.mag(), cz.mag(),
-                 xcz.mag(), znz.mag(), z[0].mag(), z[1].mag(), delta[0].mag(), delta[1].mag(), C[0][0].mag(), C[0][1].mag(),
-                 C[1][0].mag(), C[1][1].mag());
-  }
   if (!std::isfinite(m.rho)) return fail("normal row unbounded");
 
   // Eigenframe of mid(M): p1 across the curve (|λ| large), p2 along it.
