@@ -3,7 +3,7 @@
 // a transversal loop beside it, a tangential circle; random rigid motions, elevation, Möbius
 // weights), random box pairs around points of the true intersection must never be called empty,
 // and the point must lie in the band's pieces (over the whole range along the curve, and in one of
-// 8 sub-ranges). Points of the transversal loop are intersection points to rounding (Newton on
+// 8 sub-ranges, and in the band proven over the sub-range alone: refine()). Points of the transversal loop are intersection points to rounding (Newton on
 // F = 0); points on the touching curve only to √(rounding / curvature), which is the slack allowed
 // for them. A second test: the band closes (is thinner than 1e-7) on pairs 1e-4 wide on a
 // touching line, so the test above is not vacuous.
@@ -73,7 +73,7 @@ double parallelogramDistance(const Vec3& x, const certify::BandPiece& p) {
 }
 
 struct Counts {
-  int points = 0, bands = 0, closed = 0;
+  int points = 0, bands = 0, closed = 0, subBands = 0;
 };
 
 void checkPair(const zts::AdversarialPair& pr, std::mt19937_64& rng, Counts& n) {
@@ -134,6 +134,26 @@ void checkPair(const zts::AdversarialPair& pr, std::mt19937_64& rng, Counts& n) 
         if (d < best) best = d, allowed = slack;
       }
       EXPECT_LE(best, allowed) << "point of component " << ci << " in none of the band's 8 sub-pieces, w=" << w;
+      // The same 8 parts, each with its own band (refine) around a point of the curve there: the
+      // point lies in the part holding its b, so in that part's band.
+      double bestSub = 1e300;
+      int subValid = 0;
+      for (int s = 0; s < 8; ++s) {
+        const double b0 = band.bLo + (band.bHi - band.bLo) * s / 8, b1 = s == 7 ? band.bHi : band.bLo + (band.bHi - band.bLo) * (s + 1) / 8;
+        trace::Param4 start = cert.pieceStart(band, b0, b1), subBase;
+        if (!trace::locateSingularPoint(pr.a, pr.b, start, pr.tolerance, subBase)) subBase = start;
+        const certify::TangentialBand sub = cert.refine(band, b0, b1, subBase);
+        if (!sub.valid) {
+          bestSub = -1;  // a part without a band: nothing to check (the tracer then cuts the part)
+          continue;
+        }
+        if (sub.empty) continue;
+        ++subValid;
+        const certify::BandPiece p = cert.piece(sub, sub.bLo, sub.bHi);
+        bestSub = std::min(bestSub, parallelogramDistance(x, p) - norm(p.radius));
+      }
+      n.subBands += subValid;
+      EXPECT_LE(bestSub, slack) << "point of component " << ci << " in none of the 8 parts' own bands, w=" << w;
     }
   }
 }
@@ -143,8 +163,10 @@ TEST(TangentialBand, TruePointsLieInTheBandOnRandomTouchingPairs) {
   Counts n;
   for (Family f : zts::kTangentFamilies)
     for (std::uint64_t seed = 1; seed <= 8; ++seed) checkPair(zts::generate(f, seed), rng, n);
-  std::printf("  tangential band: %d points, %d valid bands, %d of them thinner than 1e-7\n", n.points, n.bands, n.closed);
+  std::printf("  tangential band: %d points, %d valid bands, %d of them thinner than 1e-7, %d parts' own bands\n", n.points,
+              n.bands, n.closed, n.subBands);
   EXPECT_GT(n.bands, n.points / 4) << "the band was proven on too few pairs for the test to mean much";
+  EXPECT_GT(n.subBands, n.bands) << "the parts' own bands were proven too rarely for the test to mean much";
 }
 
 // A touching line at the scale where the band closes: pairs 1e-4 wide around points of the line.

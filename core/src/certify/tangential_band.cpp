@@ -24,10 +24,27 @@ Vec3 cross3(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
 
-// Homogeneous jet over U × V: tight (sub-net hulls) for a box, Bernstein sums for a point.
+// Homogeneous jet over U × V: for a box, the intersection of two enclosures: the cut net's
+// hulls (tight on large boxes; its rounding, amplified by 1/width² in the second differences,
+// dominates on small ones) and the Bernstein sums over the intervals (overestimating by about
+// Σ|coefficient|·degree·width: tight on small boxes). Bernstein sums alone for a point.
 HomogeneousJet2 jetOver(const IntervalNet& net, const I& u, const I& v) {
-  if (u.lo() < u.hi() && v.lo() < v.hi()) return net.enclose2(u.lo(), u.hi(), v.lo(), v.hi());
-  return net.evaluate2(u, v);
+  HomogeneousJet2 sums = net.evaluate2(u, v);
+  if (!(u.lo() < u.hi() && v.lo() < v.hi())) return sums;
+  const HomogeneousJet2 cut = net.enclose2(u.lo(), u.hi(), v.lo(), v.hi());
+  const auto meet = [](std::array<I, 4>& a, const std::array<I, 4>& b) {
+    for (std::size_t c = 0; c < 4; ++c) {
+      const I both = intersect(a[c], b[c]);
+      a[c] = both.isEmpty() ? b[c] : both;
+    }
+  };
+  meet(sums.h, cut.h);
+  meet(sums.hu, cut.hu);
+  meet(sums.hv, cut.hv);
+  meet(sums.huu, cut.huu);
+  meet(sums.huv, cut.huv);
+  meet(sums.hvv, cut.hvv);
+  return sums;
 }
 
 // S and its first partials of a patch over a box from the homogeneous jet (w > 0 checked).
@@ -47,8 +64,15 @@ bool cartesian(const HomogeneousJet2& j, V3& s, V3& su, V3& sv) {
 
 // A band proven with one patch's parameters as x (the other's follow, y ≈ y* + D·Δx).
 struct BandState {
-  const IntervalNet* x = nullptr;
-  std::array<double, 4> base{};  // (x, y) order
+  const IntervalNet* x = nullptr;  // the patch carrying the band's parameters ...
+  const IntervalNet* y = nullptr;  // ... and the other
+  bool xIsA = true;
+  std::array<double, 4> base{};   // (x, y) order
+  double lo[4]{}, hi[4]{};        // the 4D box the band was proven over ((x, y) order)
+  double D[2][2]{};               // the split Δy = D·Δx + z ...
+  Interval z[2];                  // ... and z's proven range
+  double hullLo[4]{}, hullHi[4]{};  // Q, the hull of the box and the base point ...
+  Interval H[3][4][4];            // ... and F̃'s Hessians over it (valid over any box inside Q)
   double p1[2]{}, p2[2]{};
   double alphaLo = 0, betaMag = 0, gammaMag = 0, rho = 0, aMag = 0;
   V3 l1{}, l2{};  // DS_A·p1, DS_A·p2 over the region holding the band
@@ -66,8 +90,9 @@ namespace {
 struct PairJets {
   HomogeneousJet2 pointX, pointY, hullX, hullY;
 };
-TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const PairJets& jets, const double lo[4],
-                               const double hi[4], const std::array<double, 4>& q);
+TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const IntervalNet& netY, bool xIsA,
+                               const PairJets& jets, const double lo[4], const double hi[4],
+                               const std::array<double, 4>& q, const BandState* parent = nullptr);
 }  // namespace
 
 struct TangentialBandCertifier::Impl {
@@ -97,12 +122,12 @@ TangentialBand TangentialBandCertifier::prepare(const BoxPair& pair, const std::
   PairJets ab{im.a.evaluate2(I(q[0]), I(q[1])), im.b.evaluate2(I(q[2]), I(q[3])), jetOver(im.a, hullOf(0), hullOf(1)),
               jetOver(im.b, hullOf(2), hullOf(3))};
   auto sa = std::make_shared<BandState>(), sb = std::make_shared<BandState>();
-  TangentialBand ba = prepareOriented(*sa, im.a, ab, loAB, hiAB, q);
+  TangentialBand ba = prepareOriented(*sa, im.a, im.b, true, ab, loAB, hiAB, q);
   ba.state = sa;
   if (ba.valid && (ba.empty || ba.halfWidth3D <= goodEnough)) return ba;
   std::swap(ab.pointX, ab.pointY);
   std::swap(ab.hullX, ab.hullY);
-  TangentialBand bb = prepareOriented(*sb, im.b, ab, loBA, hiBA, {q[2], q[3], q[0], q[1]});
+  TangentialBand bb = prepareOriented(*sb, im.b, im.a, false, ab, loBA, hiBA, {q[2], q[3], q[0], q[1]});
   bb.state = sb;
   if (bb.valid && bb.empty) return bb;
   return bb.valid && (!ba.valid || bb.halfWidth3D < ba.halfWidth3D) ? bb : ba;
@@ -110,10 +135,14 @@ TangentialBand TangentialBandCertifier::prepare(const BoxPair& pair, const std::
 
 namespace {
 
-TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const PairJets& jets, const double lo[4],
-                               const double hi[4], const std::array<double, 4>& q) {
+TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const IntervalNet& netY, bool xIsA,
+                               const PairJets& jets, const double lo[4], const double hi[4],
+                               const std::array<double, 4>& q, const BandState* parent) {
   TangentialBand band;
   m.x = &netX;
+  m.y = &netY;
+  m.xIsA = xIsA;
+  for (int k = 0; k < 4; ++k) m.lo[k] = lo[k], m.hi[k] = hi[k];
   const auto fail = [&](const char* why) {
     band.valid = false;
     band.why = why;
@@ -151,6 +180,24 @@ TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const Pair
         H[c][2 + j][i] = H[c][i][2 + j];
       }
   }
+  // A parent band's Hessians hold over this hull too when it lies inside the parent's: the
+  // intersection of the two enclosures is one. (On a box much smaller than the parent's, the cut
+  // net's rounding, amplified by 1/width², makes the fresh enclosure the wider of the two.)
+  bool inside = parent != nullptr;
+  for (int k = 0; k < 4; ++k) {
+    m.hullLo[k] = std::min(lo[k], q[static_cast<std::size_t>(k)]);
+    m.hullHi[k] = std::max(hi[k], q[static_cast<std::size_t>(k)]);
+    if (parent != nullptr) inside = inside && m.hullLo[k] >= parent->hullLo[k] && m.hullHi[k] <= parent->hullHi[k];
+  }
+  for (std::size_t c = 0; c < 3; ++c)
+    for (int k = 0; k < 4; ++k)
+      for (int l = 0; l < 4; ++l) {
+        if (inside) {
+          const I both = intersect(H[c][k][l], parent->H[c][k][l]);
+          if (!both.isEmpty()) H[c][k][l] = both;
+        }
+        m.H[c][k][l] = H[c][k][l];
+      }
 
   // Frame: n ⟂ B's tangent columns at q*, E ⟂ n.
   Vec3 n = cross3(midOf(js), midOf(jt));
@@ -178,7 +225,7 @@ TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const Pair
   const double gi[2][2] = {{g11 / gdet, -g01 / gdet}, {-g10 / gdet, g00 / gdet}};
   double D[2][2];
   for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j) D[i][j] = -(gi[i][0] * JxE[0][j].mid() + gi[i][1] * JxE[1][j].mid());
+    for (int j = 0; j < 2; ++j) m.D[i][j] = D[i][j] = -(gi[i][0] * JxE[0][j].mid() + gi[i][1] * JxE[1][j].mid());
   I R1[2][2];
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 2; ++j) R1[i][j] = JxE[i][j] + G[i][0] * I(D[0][j]) + G[i][1] * I(D[1][j]);
@@ -203,7 +250,7 @@ TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const Pair
   for (int i = 0; i < 2; ++i) {
     const I fromRows = -(Ginv[i][0] * t[0] + Ginv[i][1] * t[1]);
     const I fromBox = delta[2 + i] - (I(D[i][0]) * delta[0] + I(D[i][1]) * delta[1]);
-    z[i] = intersect(fromRows, fromBox);
+    m.z[i] = z[i] = intersect(fromRows, fromBox);
     if (z[i].isEmpty()) {
       band.valid = true;
       band.empty = true;
@@ -312,6 +359,67 @@ TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const Pair
 }
 
 }  // namespace
+
+// The part b ∈ [b0, b1] of a band lies in x* + [−A, A]·p1 + [b0, b1]·p2 (A = A(max |b|)), and the
+// other patch's parameters in y* + D·Δx + z there: a 4D box (cut to the band's own), over which a
+// new band is proven around a base point on the curve there. Its frame follows the curve's local
+// direction and its Hessians are taken over the small box only, so where the curve bends in the
+// parameter plane (γ̄ grows with the curvature times the box's extent across) the sub-band is
+// thinner than its parent's part by about (parent length / part length)^1.5.
+namespace {
+bool partBox(const BandState& m, double b0, double b1, double lo[4], double hi[4]) {
+  const double ak = m.across(std::max(std::fabs(b0), std::fabs(b1)));
+  const I aI(-ak, ak), bI(b0, b1);
+  for (int i = 0; i < 2; ++i) {
+    const std::size_t si = static_cast<std::size_t>(i);
+    const I x = intersect(I(m.base[si]) + aI * I(m.p1[i]) + bI * I(m.p2[i]), I(m.lo[i], m.hi[i]));
+    const I dp1 = I(m.D[i][0]) * I(m.p1[0]) + I(m.D[i][1]) * I(m.p1[1]);
+    const I dp2 = I(m.D[i][0]) * I(m.p2[0]) + I(m.D[i][1]) * I(m.p2[1]);
+    const I y = intersect(I(m.base[si + 2]) + dp1 * aI + dp2 * bI + m.z[i], I(m.lo[i + 2], m.hi[i + 2]));
+    if (x.isEmpty() || y.isEmpty()) return false;
+    lo[i] = x.lo(), hi[i] = x.hi(), lo[i + 2] = y.lo(), hi[i + 2] = y.hi();
+  }
+  return true;
+}
+}  // namespace
+
+std::array<double, 4> TangentialBandCertifier::pieceStart(const TangentialBand& band, double b0, double b1) const {
+  const BandState& m = *band.state;
+  const double bm = 0.5 * (b0 + b1);
+  std::array<double, 4> xy{};
+  for (int i = 0; i < 2; ++i) {
+    const std::size_t si = static_cast<std::size_t>(i);
+    xy[si] = m.base[si] + bm * m.p2[i];
+    xy[si + 2] = m.base[si + 2] + bm * (m.D[i][0] * m.p2[0] + m.D[i][1] * m.p2[1]);
+  }
+  if (m.xIsA) return xy;
+  return {xy[2], xy[3], xy[0], xy[1]};
+}
+
+TangentialBand TangentialBandCertifier::refine(const TangentialBand& band, double b0, double b1,
+                                               const std::array<double, 4>& baseAB) const {
+  const BandState& m = *band.state;
+  TangentialBand sub;
+  double lo[4], hi[4];
+  if (!partBox(m, b0, b1, lo, hi)) {
+    sub.valid = sub.empty = true;
+    return sub;
+  }
+  std::array<double, 4> q = m.xIsA ? baseAB : std::array<double, 4>{baseAB[2], baseAB[3], baseAB[0], baseAB[1]};
+  for (double x : q)
+    if (!std::isfinite(x)) {
+      sub.why = "base point not finite";
+      return sub;
+    }
+
+  const auto hullOf = [&](int k) { return I(std::min(lo[k], q[static_cast<std::size_t>(k)]), std::max(hi[k], q[static_cast<std::size_t>(k)])); };
+  const PairJets jets{m.x->evaluate2(I(q[0]), I(q[1])), m.y->evaluate2(I(q[2]), I(q[3])), jetOver(*m.x, hullOf(0), hullOf(1)),
+                      jetOver(*m.y, hullOf(2), hullOf(3))};
+  auto st = std::make_shared<BandState>();
+  sub = prepareOriented(*st, *m.x, *m.y, m.xIsA, jets, lo, hi, q, &m);
+  sub.state = st;
+  return sub;
+}
 
 BandPiece TangentialBandCertifier::piece(const TangentialBand& band, double b0, double b1) const {
   const BandState& m = *band.state;

@@ -105,12 +105,15 @@ constexpr double kTubeShrink = 1.5;
 // more levels: a band that would need leaves of a hundredth of this pair's size along a whole
 // curve is reported as a zone now rather than spending the budget),
 constexpr double kBandShrink = 2;
-constexpr double kBandReach = 64;
+constexpr double kBandReach = 512;
 // ... or, while no band can be proven (the pair too large for the curvature across the curve to
 // dominate its enclosure), for this many levels.
 constexpr int kBandFailLevels = 2;
 // Sub-ranges along the curve a band may be cut into to be checked against the output's chords.
-constexpr int kMaxBandPieces = 64;
+constexpr int kMaxBandPieces = 128;
+// Parts of a band that may get their own band (bandCovers), and how deep such bands may nest.
+constexpr int kMaxSubBands = 32;
+constexpr int kMaxBandDepth = 3;
 // Work units charged per band proof (both orientations: about as many net evaluations as 16
 // Krawczyk steps), so that the work budget bounds the band's cost like every other certificate's.
 constexpr std::uint64_t kBandWork = 16;
@@ -130,6 +133,7 @@ struct LeafRecord {
   double tube = kNoTube;                        // its own, once measured
   bool byBand = false;                          // explained by the tangential band (bandCovers)
   certify::TangentialBand bandProof;            // its band, once proven (kept for re-checks)
+  std::vector<certify::BandPiece> bandPieces;   // the pieces that closed its proof (for re-checks)
   double parentBand = kNoTube;                  // the parent's band half-width (inf: not proven)
   double band = kNoTube;                        // its own, once measured
   int bandFails = 0;                            // levels in a row without a band
@@ -755,10 +759,21 @@ class Tracer {
 
   // The second-order band (certify/tangential_band.hpp) around the nearest tangential curve: true
   // if every intersection point of the pair is proven within the tolerance of the output. Records
-  // the band's half-width on the leaf (inf where no band could be proven).
+  // the band's half-width on the leaf (inf where no band could be proven). The band is cut along
+  // the curve into parts checked against one chord each; a part too thick for that (the curve
+  // bends away from the band's straight frame, or the pair is long for its curvature) gets its
+  // own band over its own small box, around a base point on the curve there (refine()). The
+  // pieces that closed the proof are kept for the re-checks of later rounds.
   bool bandCovers(LeafRecord& L) {
     constexpr double kInf = std::numeric_limits<double>::infinity();
     const double tol = (1 - 2 * kRedundant) * opt.tolerance;
+    if (!L.bandPieces.empty()) {
+      refreshCover();
+      bool all = true;
+      for (const auto& pc : L.bandPieces) all = all && cover.coversPiece(pc.centre, pc.g1, pc.g2, pc.radius, tol);
+      if (all) return true;
+      L.bandPieces.clear();
+    }
     if (!L.bandProof.state) {
       Param4 base;
       L.band = kInf;
@@ -776,20 +791,65 @@ class Tracer {
     if (std::getenv("ZT_DEBUG_CERT"))
       std::fprintf(stderr, "band: half-width %g (w=%g) alpha %g beta %g gamma %g rho %g\n", band.halfWidth3D, width(L.pair),
                    band.alpha, band.beta, band.gamma, band.rho);
-    if (!(band.halfWidth3D < tol)) return false;
     refreshCover();
-    std::vector<std::pair<double, double>> todo{{band.bLo, band.bHi}};
-    int cuts = 0;
+    std::deque<certify::TangentialBand> parts{band};
+    struct Part {
+      const certify::TangentialBand* band;
+      double b0, b1;
+      int depth;
+      bool ownBand;  // may get its own band (not yet tried on it or an ancestor at this depth)
+    };
+    std::vector<Part> todo{{&parts.front(), band.bLo, band.bHi, 0, true}};
+    std::vector<certify::BandPiece> kept;
+    int cuts = 0, subBands = 0;
     while (!todo.empty()) {
-      const auto [b0, b1] = todo.back();
+      Part t = todo.back();
       todo.pop_back();
-      const certify::BandPiece pc = bands.piece(band, b0, b1);
-      if (cover.coversPiece(pc.centre, pc.g1, pc.g2, pc.radius, tol)) continue;
-      const double bm = 0.5 * (b0 + b1);
-      if (++cuts > kMaxBandPieces || !(bm > b0 && bm < b1)) return false;
-      todo.push_back({b0, bm});
-      todo.push_back({bm, b1});
+      const certify::BandPiece pc = bands.piece(*t.band, t.b0, t.b1);
+      if (cover.coversPiece(pc.centre, pc.g1, pc.g2, pc.radius, tol)) {
+        kept.push_back(pc);
+        continue;
+      }
+      // A part gets its own band once it is at most an eighth of its band's range (a band over
+      // most of the range would be its parent again) and still too thick for a chord.
+      const double across = norm(pc.g1) + norm(pc.radius);
+      const bool shortPart = 8 * (t.b1 - t.b0) <= t.band->bHi - t.band->bLo;
+      if (shortPart && t.ownBand && across > 0.25 * tol && t.depth < kMaxBandDepth && subBands < kMaxSubBands) {
+        ++subBands;
+        spent += kBandWork / 2;
+        const Param4 start = bands.pieceStart(*t.band, t.b0, t.b1);
+        Param4 base;
+        const bool located = locateSingularPoint(A, B, start, opt.tolerance, base);
+        if (!located) base = start;
+        double moved = 0;
+        for (std::size_t j = 0; j < 4; ++j) moved = std::max(moved, std::fabs(base[j] - start[j]));
+        certify::TangentialBand sub = bands.refine(*t.band, t.b0, t.b1, base);
+        {
+          static const bool dbg = std::getenv("ZT_DEBUG_BAND") != nullptr;
+          if (dbg)
+            std::fprintf(stderr, "sub loc=%d moved=%g w=%g depth=%d across=%g part=%g of %g -> valid %d empty %d hw %g %s a=%g b=%g g=%g r=%g parent a=%g b=%g g=%g r=%g\n", located, moved, width(L.pair), t.depth, across,
+                         t.b1 - t.b0, t.band->bHi - t.band->bLo, sub.valid, sub.empty, sub.halfWidth3D, sub.why.c_str(), sub.alpha, sub.beta, sub.gamma, sub.rho, t.band->alpha, t.band->beta, t.band->gamma, t.band->rho);
+        }
+        if (sub.valid && sub.empty) continue;
+        if (sub.valid && sub.halfWidth3D < 0.5 * across) {
+          parts.push_back(std::move(sub));
+          todo.push_back({&parts.back(), parts.back().bLo, parts.back().bHi, t.depth + 1, true});
+          continue;
+        }
+        t.ownBand = false;  // no better band here: its halves are cut, not proven again
+      }
+      const double bm = 0.5 * (t.b0 + t.b1);
+      if (++cuts > kMaxBandPieces || !(bm > t.b0 && bm < t.b1)) {
+        static const bool dbg = std::getenv("ZT_DEBUG_BAND") != nullptr;
+        if (dbg)
+          std::fprintf(stderr, "bandfail w=%g hw=%g subs=%d cuts=%d depth=%d across=%g part=%g of %g\n", width(L.pair), band.halfWidth3D,
+                       subBands, cuts, t.depth, across, t.b1 - t.b0, t.band->bHi - t.band->bLo);
+        return false;
+      }
+      todo.push_back({t.band, t.b0, bm, t.depth, t.ownBand});
+      todo.push_back({t.band, bm, t.b1, t.depth, t.ownBand});
     }
+    L.bandPieces = std::move(kept);
     return true;
   }
 

@@ -70,6 +70,13 @@ class TangentialBandCertifier {
   TangentialBand prepare(const BoxPair& pair, const std::array<double, 4>& base, double goodEnough) const;
   /// The 3D points of the band's part with b ∈ [b0, b1] ⊆ [bLo, bHi] lie in the returned piece.
   BandPiece piece(const TangentialBand& band, double b0, double b1) const;
+  /// A band over the band's part with b ∈ [b0, b1] alone (every intersection point of that part
+  /// lies in it), proven around `base` (A's and B's parameters; any finite point, ideally on the
+  /// curve there) with the same patch as x. Thinner than the part where the curve bends.
+  TangentialBand refine(const TangentialBand& band, double b0, double b1, const std::array<double, 4>& base) const;
+  /// The band's centre line at the middle of [b0, b1] (A's and B's parameters): where to start
+  /// looking for refine()'s base point.
+  std::array<double, 4> pieceStart(const TangentialBand& band, double b0, double b1) const;
 
  private:
   struct Impl;
