@@ -318,7 +318,19 @@ TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const Inte
   m.base = q;
   double aMax = m.across(bRange.mag());
   if (!std::isfinite(aMax)) return fail("band unbounded");
-  // B's box bounds b too: Δy = D·Δx + z = (D p1) a + (D p2) b + z ∈ Bb − y*, with |a| ≤ aMax.
+  // The band's part inside the box bounds b: Δx = a p1 + b p2 ∈ the x box − x*, and Δy =
+  // D·Δx + z = (D p1) a + (D p2) b + z ∈ the y box − y*, with |a| ≤ aMax. (The box's own extent
+  // along p2 is larger where the curve leaves it obliquely, e.g. through the domain's edge.)
+  for (int i = 0; i < 2; ++i) {
+    if (m.p2[i] == 0) continue;
+    const I fromX = (delta[i] - I(m.p1[i]) * I(-aMax, aMax)) / I(m.p2[i]);
+    bRange = intersect(bRange, fromX);
+    if (bRange.isEmpty()) {
+      band.valid = true;
+      band.empty = true;
+      return band;
+    }
+  }
   for (int i = 0; i < 2; ++i) {
     const I dp1 = I(D[i][0]) * I(m.p1[0]) + I(D[i][1]) * I(m.p1[1]);
     const I dp2 = I(D[i][0]) * I(m.p2[0]) + I(D[i][1]) * I(m.p2[1]);
