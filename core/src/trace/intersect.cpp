@@ -105,14 +105,14 @@ constexpr double kTubeShrink = 1.5;
 // more levels: a band that would need leaves of a hundredth of this pair's size along a whole
 // curve is reported as a zone now rather than spending the budget),
 constexpr double kBandShrink = 2;
-constexpr double kBandReach = 512;
+constexpr double kBandReach = 1e9;
 // ... or, while no band can be proven (the pair too large for the curvature across the curve to
 // dominate its enclosure), for this many levels.
 constexpr int kBandFailLevels = 2;
 // Sub-ranges along the curve a band may be cut into to be checked against the output's chords.
 constexpr int kMaxBandPieces = 128;
 // Parts of a band that may get their own band (bandCovers), and how deep such bands may nest.
-constexpr int kMaxSubBands = 32;
+constexpr int kMaxSubBands = 256;
 constexpr int kMaxBandDepth = 3;
 // Work units charged per band proof (both orientations: about as many net evaluations as 16
 // Krawczyk steps), so that the work budget bounds the band's cost like every other certificate's.
@@ -730,19 +730,20 @@ class Tracer {
       L.byRoots = false;
       return;
     }
-    // Along a tangential curve the only certificate is the spatial cover, which needs leaves
-    // about the tolerance's size all along the curve (first-order enclosures cannot separate a
-    // second component from a curve where the surfaces touch): the band of possible intersection
-    // around the curve narrows only in proportion to the leaves, so refining would spend the whole
-    // budget along the curve. A leaf in that band is reported as a tangential zone at once, unless
-    // the pieces lie on either side of the curve (then refinement makes the tube thin).
+    // Where the surfaces touch along a traced curve, first-order enclosures cannot separate a
+    // second component from the curve except with leaves of the tolerance's size all along it, nor
+    // prune the leaves just beside it (the surfaces are κd² apart at distance d): the band
+    // (bandCovers) is the certificate for any such leaf, beside the curve or on it. A leaf on the
+    // curve whose band does not close is refined while the band narrows fast enough, else it is
+    // reported as a tangential zone (unless the pieces lie on either side of the curve: then
+    // refinement makes the tube thin).
+    if (bandCovers(L)) {
+      L.state = LeafState::Explained;
+      L.byRoots = false;
+      L.byBand = true;
+      return;
+    }
     if (nearTangentialCurve(L.pair)) {
-      if (bandCovers(L)) {
-        L.state = LeafState::Explained;
-        L.byRoots = false;
-        L.byBand = true;
-        return;
-      }
       if (!bandNarrowing(L) && !tubeThinning(L)) {
         if (std::getenv("ZT_DEBUG_CERT")) {
           const BoxPair& p = L.pair;
@@ -814,7 +815,7 @@ class Tracer {
       // most of the range would be its parent again) and still too thick for a chord.
       const double across = norm(pc.g1) + norm(pc.radius);
       const bool shortPart = 8 * (t.b1 - t.b0) <= t.band->bHi - t.band->bLo;
-      if (shortPart && t.ownBand && across > 0.25 * tol && t.depth < kMaxBandDepth && subBands < kMaxSubBands) {
+      if (shortPart && across > 0.25 * tol && t.ownBand && t.depth < kMaxBandDepth && subBands < kMaxSubBands) {
         ++subBands;
         spent += kBandWork / 2;
         const Param4 start = bands.pieceStart(*t.band, t.b0, t.b1);
@@ -838,6 +839,10 @@ class Tracer {
         }
         t.ownBand = false;  // no better band here: its halves are cut, not proven again
       }
+      // Cutting shortens a piece along the curve only: one wider than the tolerance across
+      // stays so unless its parts may still get their own band.
+      const bool mayOwn = t.ownBand && t.depth < kMaxBandDepth && subBands < kMaxSubBands;
+      if (!mayOwn && !(norm(pc.g1) < tol)) return false;
       const double bm = 0.5 * (t.b0 + t.b1);
       if (++cuts > kMaxBandPieces || !(bm > t.b0 && bm < t.b1)) {
         static const bool dbg = std::getenv("ZT_DEBUG_BAND") != nullptr;
@@ -985,8 +990,12 @@ class Tracer {
     if (leaves[i].state == LeafState::Explained) return;  // became an overlap leaf
     if (std::getenv("ZT_DEBUG_CERT")) {
       const BoxPair& p = leaves[i].pair;
-      std::fprintf(stderr, "refine w=%g kind=%s why=%s a=[%g,%g]x[%g,%g] b=[%g,%g]x[%g,%g]\n", width(p),
-                   toString(leaves[i].kind), why.c_str(), p.a.u0, p.a.u1, p.a.v0, p.a.v1, p.b.u0, p.b.u1, p.b.v0, p.b.v1);
+      const AxisBox x = possibleBox(p);
+      const Vec3 mid{0.5 * (x.lo[0] + x.hi[0]), 0.5 * (x.lo[1] + x.hi[1]), 0.5 * (x.lo[2] + x.hi[2])};
+      refreshCover();
+      std::fprintf(stderr, "refine w=%g kind=%s why=%s a=[%.9g,%.9g]x[%.9g,%.9g] b=[%.9g,%.9g]x[%.9g,%.9g] diam %g tangdist %g dist %g\n", width(p),
+                   toString(leaves[i].kind), why.c_str(), p.a.u0, p.a.u1, p.a.v0, p.a.v1, p.b.u0, p.b.u1, p.b.v0, p.b.v1,
+                   x.diameter(), tangentialCover.distance(mid), cover.distance(mid));
     }
     const BoxPair pair = leaves[i].pair;
     const LeafKind kind = leaves[i].kind;
