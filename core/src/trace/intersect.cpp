@@ -192,6 +192,7 @@ class Tracer {
       for (std::size_t i : queue) report(i, "leaf not explained after the final verification rounds");
       incomplete("undecided region");
     }
+    if (verified) dropStalledPiecesNotNeeded();
     finish();
     res.tolerance = opt.tolerance;
     res.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -397,26 +398,55 @@ class Tracer {
       any = any || p;
     }
     if (!any) return;
+    for (std::size_t i = 0; i < curves.size(); ++i)
+      if (pointLike[i]) addIsolated(curves[i].q[curves[i].q.size() / 2]);
+    removeCurves(pointLike);
+  }
+
+  // Removes the curves marked in `drop`. Leaves name the curves running in their faces by index:
+  // renumbered, and the removed ones forgotten (such a leaf then fails its verification and is
+  // decided again against the output).
+  void removeCurves(const std::vector<bool>& drop) {
     std::vector<TracedCurve> kept;
     std::vector<std::size_t> newIndex(curves.size(), kNone);
     for (std::size_t i = 0; i < curves.size(); ++i) {
-      if (pointLike[i]) {
-        addIsolated(curves[i].q[curves[i].q.size() / 2]);
-      } else {
-        newIndex[i] = kept.size();
-        kept.push_back(std::move(curves[i]));
-      }
+      if (drop[i]) continue;
+      newIndex[i] = kept.size();
+      kept.push_back(std::move(curves[i]));
     }
     curves = std::move(kept);
     coverDirty = true;
-    // Leaves name the curves running in their faces by index: renumber, and forget the removed
-    // ones (such a leaf then fails its verification and is decided again against the output).
     for (LeafRecord& L : leaves) {
       std::vector<std::size_t> carriers;
       for (std::size_t ci : L.carriers)
         if (ci < newIndex.size() && newIndex[ci] != kNone) carriers.push_back(newIndex[ci]);
       L.carriers = std::move(carriers);
     }
+  }
+
+  // A march that stalled leaves a piece that may be a gap in the output, or only a point where
+  // the surfaces come within the tolerance beside a touching curve (a seed in the band around
+  // it, where the march has no direction). Once every leaf is verified, the stalled pieces are
+  // taken out and every leaf checked again without them: if all are still explained, the proof
+  // holds without the pieces and they are dropped; otherwise everything is put back as it was.
+  void dropStalledPiecesNotNeeded() {
+    std::vector<bool> stalled(curves.size(), false);
+    bool any = false;
+    for (std::size_t i = 0; i < curves.size(); ++i) any = (stalled[i] = !curves[i].complete) || any;
+    if (!any) return;
+    const std::vector<TracedCurve> savedCurves = curves;
+    std::vector<std::vector<std::size_t>> savedCarriers;
+    for (const LeafRecord& L : leaves) savedCarriers.push_back(L.carriers);
+    removeCurves(stalled);
+    refreshCover();
+    bool all = true;
+    for (std::size_t i = 0; i < leaves.size() && all; ++i)
+      if (leaves[i].state == LeafState::Explained) all = stillExplained(leaves[i]);
+    if (all) return;
+    curves = savedCurves;
+    coverDirty = true;
+    for (std::size_t i = 0; i < leaves.size(); ++i) leaves[i].carriers = std::move(savedCarriers[i]);
+    refreshCover();
   }
 
   void dropRedundantCurves() {
@@ -820,17 +850,8 @@ class Tracer {
         spent += kBandWork / 2;
         const Param4 start = bands.pieceStart(*t.band, t.b0, t.b1);
         Param4 base;
-        const bool located = locateSingularPoint(A, B, start, opt.tolerance, base);
-        if (!located) base = start;
-        double moved = 0;
-        for (std::size_t j = 0; j < 4; ++j) moved = std::max(moved, std::fabs(base[j] - start[j]));
+        if (!locateSingularPoint(A, B, start, opt.tolerance, base)) base = start;
         certify::TangentialBand sub = bands.refine(*t.band, t.b0, t.b1, base);
-        {
-          static const bool dbg = std::getenv("ZT_DEBUG_BAND") != nullptr;
-          if (dbg)
-            std::fprintf(stderr, "sub loc=%d moved=%g w=%g depth=%d across=%g part=%g of %g -> valid %d empty %d hw %g %s a=%g b=%g g=%g r=%g parent a=%g b=%g g=%g r=%g\n", located, moved, width(L.pair), t.depth, across,
-                         t.b1 - t.b0, t.band->bHi - t.band->bLo, sub.valid, sub.empty, sub.halfWidth3D, sub.why.c_str(), sub.alpha, sub.beta, sub.gamma, sub.rho, t.band->alpha, t.band->beta, t.band->gamma, t.band->rho);
-        }
         if (sub.valid && sub.empty) continue;
         if (sub.valid && sub.halfWidth3D < 0.5 * across) {
           parts.push_back(std::move(sub));
@@ -844,13 +865,7 @@ class Tracer {
       const bool mayOwn = t.ownBand && t.depth < kMaxBandDepth && subBands < kMaxSubBands;
       if (!mayOwn && !(norm(pc.g1) < tol)) return false;
       const double bm = 0.5 * (t.b0 + t.b1);
-      if (++cuts > kMaxBandPieces || !(bm > t.b0 && bm < t.b1)) {
-        static const bool dbg = std::getenv("ZT_DEBUG_BAND") != nullptr;
-        if (dbg)
-          std::fprintf(stderr, "bandfail w=%g hw=%g subs=%d cuts=%d depth=%d across=%g part=%g of %g\n", width(L.pair), band.halfWidth3D,
-                       subBands, cuts, t.depth, across, t.b1 - t.b0, t.band->bHi - t.band->bLo);
-        return false;
-      }
+      if (++cuts > kMaxBandPieces || !(bm > t.b0 && bm < t.b1)) return false;
       todo.push_back({t.band, t.b0, bm, t.depth, t.ownBand});
       todo.push_back({t.band, bm, t.b1, t.depth, t.ownBand});
     }
