@@ -130,6 +130,7 @@ TangentialBand TangentialBandCertifier::prepare(const BoxPair& pair, const std::
   TangentialBand bb = prepareOriented(*sb, im.b, im.a, false, ab, loBA, hiBA, {q[2], q[3], q[0], q[1]});
   bb.state = sb;
   if (bb.valid && bb.empty) return bb;
+  if (!ba.valid && !bb.valid) ba.alphaSpread = std::min(ba.alphaSpread, bb.alphaSpread);
   return bb.valid && (!ba.valid || bb.halfWidth3D < ba.halfWidth3D) ? bb : ba;
 }
 
@@ -310,7 +311,10 @@ TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const Inte
     return s;
   };
   const I alpha = quad(m.p1, m.p1), beta = intersect(quad(m.p1, m.p2), quad(m.p2, m.p1)), gamma = quad(m.p2, m.p2);
-  if (alpha.lo() <= 0 && alpha.hi() >= 0) return fail("curvature across the curve not proven nonzero");
+  if (alpha.lo() <= 0 && alpha.hi() >= 0) {
+    band.alphaSpread = alpha.rad() / std::fabs(alpha.mid());
+    return fail("curvature across the curve not proven nonzero");
+  }
   m.alphaLo = alpha.mig();
   m.betaMag = beta.isEmpty() ? quad(m.p1, m.p2).mag() : beta.mag();
   m.gammaMag = gamma.mag();

@@ -137,6 +137,8 @@ struct LeafRecord {
   double parentBand = kNoTube;                  // the parent's band half-width (inf: not proven)
   double band = kNoTube;                        // its own, once measured
   int bandFails = 0;                            // levels in a row without a band
+  double alphaSpread = kNoTube;                 // without a band: the spread of α (TangentialBand)
+  double parentAlphaSpread = kNoTube;           // ... and the parent's
 };
 
 constexpr std::size_t kNone = static_cast<std::size_t>(-1);
@@ -260,6 +262,7 @@ class Tracer {
         leaves.back().parentTube = currentOrigin == kNone ? kNoTube : currentTube;
         leaves.back().parentBand = currentOrigin == kNone ? kNoTube : currentBand;
         leaves.back().bandFails = currentOrigin == kNone ? 0 : currentBandFails;
+        leaves.back().parentAlphaSpread = currentOrigin == kNone ? kNoTube : currentAlphaSpread;
         queue.push_back(leaves.size() - 1);
     }
   }
@@ -815,7 +818,8 @@ class Tracer {
     const certify::TangentialBand& band = L.bandProof;
     if (band.valid && band.empty) return true;
     if (!band.valid) {
-      if (std::getenv("ZT_DEBUG_CERT")) std::fprintf(stderr, "band: %s (w=%g)\n", band.why.c_str(), width(L.pair));
+      L.alphaSpread = std::isfinite(band.alphaSpread) ? band.alphaSpread : kNoTube;
+      if (std::getenv("ZT_DEBUG_CERT")) std::fprintf(stderr, "band: %s (w=%g, spread %g)\n", band.why.c_str(), width(L.pair), band.alphaSpread);
       return false;
     }
     L.band = band.halfWidth3D;
@@ -877,6 +881,11 @@ class Tracer {
   // few levels, while none could be proven yet); otherwise it is reported as a tangential zone.
   bool bandNarrowing(LeafRecord& L) {
     if (!std::isfinite(L.band)) {
+      // No band: refined while the enclosure of the curvature across the curve tightens about
+      // its value as a band's width would (it is nonzero, the pair still too large to prove
+      // it), else for at most kBandFailLevels levels.
+      if (L.alphaSpread < kNoTube && L.parentAlphaSpread < kNoTube && L.alphaSpread * kBandShrink <= L.parentAlphaSpread)
+        return true;
       L.bandFails += 1;
       return L.bandFails <= kBandFailLevels;
     }
@@ -1042,6 +1051,7 @@ class Tracer {
     currentTube = leaves[i].tube;
     currentBand = leaves[i].band;
     currentBandFails = leaves[i].bandFails;
+    currentAlphaSpread = leaves[i].alphaSpread;
     for (const Leaf& l : sr.leaves) {
       if (l.kind != LeafKind::Overlap && l.kind != LeafKind::Unresolved && l.pair.a == pair.a && l.pair.b == pair.b) {
         report(i, "refinement made no progress");
@@ -1069,6 +1079,7 @@ class Tracer {
   double currentTube = kNoTube;       // while refining: the refined leaf's tube ratio
   double currentBand = kNoTube;       // ... its band half-width
   int currentBandFails = 0;           // ... and its levels without a band
+  double currentAlphaSpread = kNoTube;  // ... and the spread of its curvature across
   std::vector<char> reportedOrigins;
   double overlapScale = 0;
   bool stopped = false, verified = false;

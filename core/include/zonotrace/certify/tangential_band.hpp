@@ -32,6 +32,19 @@
 // half-width falls as ℓ^1.5, so the pairs that prove a band of width tol are ~tol^(2/3) long,
 // not tol. Where α's enclosure contains 0 (a higher-order tangency, or the pair too large for
 // its curvature to dominate) no band is returned.
+//
+// Parts (refine): the band's part with b ∈ [b0, b1] lies in a 4D box of its own (x within the
+// part's parallelogram, y = y* + D·Δx + z there), and a band proven over that box around a base
+// point on the curve there holds for every intersection point of the part. It follows the
+// curve's local direction (a curve bending in the parameter plane leaves the straight frame by
+// b²·curvature) and its Δ ranges are the part's: the same γ̄ times a shorter b. Hessians over any
+// box inside the parent's hull Q are also enclosed by the parent's: the two are intersected.
+//
+// Enclosures of the jets over a box are the intersection of two: the net cut to the box (tight
+// while the box is not small: its rounding, ~ε·|coefficients|·n², is divided by width² in the
+// second differences) and the Bernstein sums over the intervals (overestimating by about
+// Σ|coefficients|·n·width: tight on small boxes).
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -54,6 +67,9 @@ struct TangentialBand {
   double bLo = 0, bHi = 0;   ///< range of b (along the curve) over the pair's A box
   double halfWidth3D = 0;    ///< upper bound of the band's 3D half-width across the curve
   double alpha = 0, beta = 0, gamma = 0, rho = 0;  ///< the bounds above (α̲, β̄, γ̄, ρ), for diagnostics
+  /// Where α's enclosure holds 0: its radius over |its midpoint| (≥ 1; falls with the pair's
+  /// size where the curvature across is nonzero, stays where the tangency is of higher order).
+  double alphaSpread = std::numeric_limits<double>::infinity();
   std::shared_ptr<const BandState> state;          ///< for piece(); the geometry never changes
 };
 
