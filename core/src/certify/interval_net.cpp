@@ -20,11 +20,14 @@ void bernstein(int n, const Interval& u, Interval* out) {
 
 }  // namespace
 
-IntervalNet::IntervalNet(const BezierPatch& patch) : p_(patch.degreeU()), q_(patch.degreeV()) {
+IntervalNet::IntervalNet(const BezierPatch& patch) : IntervalNet(patch, Vec3{0, 0, 0}) {}
+
+IntervalNet::IntervalNet(const BezierPatch& patch, const Vec3& origin) : p_(patch.degreeU()), q_(patch.degreeV()) {
   const auto at = [&](int i, int j) {
     const Vec3& P = patch.point(i, j);
     const Interval w(patch.weight(i, j));
-    return std::array<Interval, 4>{w * Interval(P[0]), w * Interval(P[1]), w * Interval(P[2]), w};
+    const auto rel = [&](std::size_t c) { return Interval(P[c]) - Interval(origin[c]); };
+    return std::array<Interval, 4>{w * rel(0), w * rel(1), w * rel(2), w};
   };
   for (int i = 0; i <= p_; ++i)
     for (int j = 0; j <= q_; ++j) h_.push_back(at(i, j));

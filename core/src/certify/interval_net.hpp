@@ -37,6 +37,11 @@ struct HomogeneousJet2 {
 class IntervalNet {
  public:
   explicit IntervalNet(const BezierPatch& patch);
+  /// The patch translated by −origin: H_ij = (w_ij (P_ij − origin), w_ij), the differences
+  /// rounded outward. Differences X_A w_B − X_B w_A of two patches translated alike are the
+  /// same polynomials as untranslated; their enclosures near the origin are much tighter where
+  /// the patches lie far from (0,0,0) (the terms |X|·w'' no longer cancel in interval arithmetic).
+  IntervalNet(const BezierPatch& patch, const Vec3& origin);
   /// Encloses H, H_u, H_v over U × V.
   HomogeneousJet evaluate(const Interval& u, const Interval& v) const;
   /// Encloses H and its first and second partials over U × V (any real U, V).

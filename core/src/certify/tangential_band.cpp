@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <cstdio>
+#include <cstdlib>
 
 #include "certify/interval_net.hpp"
 
@@ -64,8 +66,12 @@ bool cartesian(const HomogeneousJet2& j, V3& s, V3& su, V3& sv) {
 
 // A band proven with one patch's parameters as x (the other's follow, y ≈ y* + D·Δx).
 struct BandState {
-  const IntervalNet* x = nullptr;  // the patch carrying the band's parameters ...
-  const IntervalNet* y = nullptr;  // ... and the other
+  // The patch carrying the band's parameters and the other, both translated by −origin (a point
+  // near the band: translation leaves F̃ unchanged and makes its enclosures tight, interval_net.hpp).
+  std::shared_ptr<const IntervalNet> xNet, yNet;
+  const IntervalNet* x = nullptr;
+  const IntervalNet* y = nullptr;
+  Vec3 origin{};
   bool xIsA = true;
   std::array<double, 4> base{};   // (x, y) order
   double lo[4]{}, hi[4]{};        // the 4D box the band was proven over ((x, y) order)
@@ -90,13 +96,14 @@ namespace {
 struct PairJets {
   HomogeneousJet2 pointX, pointY, hullX, hullY;
 };
-TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const IntervalNet& netY, bool xIsA,
+using NetPtr = std::shared_ptr<const IntervalNet>;
+TangentialBand prepareOriented(BandState& m, const NetPtr& netX, const NetPtr& netY, const Vec3& origin, bool xIsA,
                                const PairJets& jets, const double lo[4], const double hi[4],
                                const std::array<double, 4>& q, const BandState* parent = nullptr);
 }  // namespace
 
 struct TangentialBandCertifier::Impl {
-  IntervalNet a, b;
+  BezierPatch a, b;
   Impl(const BezierPatch& A, const BezierPatch& B) : a(A), b(B) {}
 };
 
@@ -119,15 +126,19 @@ TangentialBand TangentialBandCertifier::prepare(const BoxPair& pair, const std::
       return none;
     }
   const auto hullOf = [&](int k) { return I(std::min(loAB[k], q[static_cast<std::size_t>(k)]), std::max(hiAB[k], q[static_cast<std::size_t>(k)])); };
-  PairJets ab{im.a.evaluate2(I(q[0]), I(q[1])), im.b.evaluate2(I(q[2]), I(q[3])), jetOver(im.a, hullOf(0), hullOf(1)),
-              jetOver(im.b, hullOf(2), hullOf(3))};
+  Vec3 origin = im.a.evaluate(q[0], q[1]);  // any origin is sound; one near the band is tight
+  for (double x : origin)
+    if (!std::isfinite(x)) origin = {0, 0, 0};
+  const NetPtr na = std::make_shared<const IntervalNet>(im.a, origin), nb = std::make_shared<const IntervalNet>(im.b, origin);
+  PairJets ab{na->evaluate2(I(q[0]), I(q[1])), nb->evaluate2(I(q[2]), I(q[3])), jetOver(*na, hullOf(0), hullOf(1)),
+              jetOver(*nb, hullOf(2), hullOf(3))};
   auto sa = std::make_shared<BandState>(), sb = std::make_shared<BandState>();
-  TangentialBand ba = prepareOriented(*sa, im.a, im.b, true, ab, loAB, hiAB, q);
+  TangentialBand ba = prepareOriented(*sa, na, nb, origin, true, ab, loAB, hiAB, q);
   ba.state = sa;
   if (ba.valid && (ba.empty || ba.halfWidth3D <= goodEnough)) return ba;
   std::swap(ab.pointX, ab.pointY);
   std::swap(ab.hullX, ab.hullY);
-  TangentialBand bb = prepareOriented(*sb, im.b, im.a, false, ab, loBA, hiBA, {q[2], q[3], q[0], q[1]});
+  TangentialBand bb = prepareOriented(*sb, nb, na, origin, false, ab, loBA, hiBA, {q[2], q[3], q[0], q[1]});
   bb.state = sb;
   if (bb.valid && bb.empty) return bb;
   if (!ba.valid && !bb.valid) ba.alphaSpread = std::min(ba.alphaSpread, bb.alphaSpread);
@@ -136,12 +147,15 @@ TangentialBand TangentialBandCertifier::prepare(const BoxPair& pair, const std::
 
 namespace {
 
-TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const IntervalNet& netY, bool xIsA,
+TangentialBand prepareOriented(BandState& m, const NetPtr& netX, const NetPtr& netY, const Vec3& origin, bool xIsA,
                                const PairJets& jets, const double lo[4], const double hi[4],
                                const std::array<double, 4>& q, const BandState* parent) {
   TangentialBand band;
-  m.x = &netX;
-  m.y = &netY;
+  m.xNet = netX;
+  m.yNet = netY;
+  m.x = netX.get();
+  m.y = netY.get();
+  m.origin = origin;
   m.xIsA = xIsA;
   for (int k = 0; k < 4; ++k) m.lo[k] = lo[k], m.hi[k] = hi[k];
   const auto fail = [&](const char* why) {
@@ -356,7 +370,7 @@ TangentialBand prepareOriented(BandState& m, const IntervalNet& netX, const Inte
     region[i] = hull(x, I(lo[i], hi[i]));
   }
   V3 s, su, sv;
-  if (!cartesian(jetOver(netX, region[0], region[1]), s, su, sv)) return fail("weight of A not proven positive");
+  if (!cartesian(jetOver(*netX, region[0], region[1]), s, su, sv)) return fail("weight of A not proven positive");
   Vec3 l1mag{};
   for (std::size_t c = 0; c < 3; ++c) {
     m.l1[c] = su[c] * I(m.p1[0]) + sv[c] * I(m.p1[1]);
@@ -432,7 +446,7 @@ TangentialBand TangentialBandCertifier::refine(const TangentialBand& band, doubl
   const PairJets jets{m.x->evaluate2(I(q[0]), I(q[1])), m.y->evaluate2(I(q[2]), I(q[3])), jetOver(*m.x, hullOf(0), hullOf(1)),
                       jetOver(*m.y, hullOf(2), hullOf(3))};
   auto st = std::make_shared<BandState>();
-  sub = prepareOriented(*st, *m.x, *m.y, m.xIsA, jets, lo, hi, q, &m);
+  sub = prepareOriented(*st, m.xNet, m.yNet, m.origin, m.xIsA, jets, lo, hi, q, &m);
   sub.state = st;
   return sub;
 }
@@ -454,11 +468,12 @@ BandPiece TangentialBandCertifier::piece(const TangentialBand& band, double b0, 
     return p;
   }
   for (std::size_t k = 0; k < 3; ++k) {
-    p.centre[k] = s[k].mid();
+    const I world = s[k] + I(m.origin[k]);  // the nets are translated by −origin
+    p.centre[k] = world.mid();
     const double m1 = m.l1[k].mid(), m2 = m.l2[k].mid();
     p.g1[k] = ak * m1;
     p.g2[k] = hb * m2;
-    p.radius[k] = (I(s[k].rad()) + I(ak) * I(m.l1[k].rad()) + I(hb) * I(m.l2[k].rad())).hi() +
+    p.radius[k] = (I(world.rad()) + I(ak) * I(m.l1[k].rad()) + I(hb) * I(m.l2[k].rad())).hi() +
                   2 * kEps * (std::fabs(p.g1[k]) + std::fabs(p.g2[k]));
   }
   return p;
