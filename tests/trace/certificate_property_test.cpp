@@ -459,7 +459,7 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
 // the stated share incomplete (measured on seeds 1–20 per family: see bench/README.md).
 TEST(CertificateProperty, TangentialCompleteResultsAreRight) {
   if (!env("ZT_PROPERTY_ONLY").empty()) return;  // a single pair runs in the test above
-  runProperty({zts::kTangentFamilies.begin(), zts::kTangentFamilies.end()}, "ZT_PROPERTY_TANGENT_COUNT", "9", 75.0);
+  runProperty({zts::kTangentFamilies.begin(), zts::kTangentFamilies.end()}, "ZT_PROPERTY_TANGENT_COUNT", "9", 25.0);
 }
 
 }  // namespace
