@@ -21,12 +21,13 @@
 //  * spatial cover, for any pair: the 3D box that holds every intersection point of the pair
 //    lies within `tolerance` of one output chord or point (touching points, branch points,
 //    collapsed edges: such zones are refined until they are that small);
-//  * tangential band, for pairs a tangential curve passes (the surfaces touch along it): a
-//    second-order enclosure (certify/tangential_band.hpp: interval Hessians of F over the pair,
-//    the relative curvature across the curve proven nonzero) puts every intersection point of
-//    the pair in a band around the curve whose pieces lie within `tolerance` of the output's
-//    chords; pairs are refined while the band narrows fast enough to close (its half-width falls
-//    as size^1.5), otherwise reported as a "tangential zone";
+//  * tangential band, for pairs on or beside a traced tangential curve (the surfaces touch along
+//    it): a second-order enclosure (certify/tangential_band.hpp: interval Hessians of F over the
+//    pair, the relative curvature across the curve proven nonzero) puts every intersection point
+//    of the pair in a band around the curve (parts of it proven again over their own boxes where
+//    the curve bends) whose pieces lie within `tolerance` of the output's chords, or proves the
+//    pair empty; pairs are refined while the band (or the enclosure of that curvature) narrows
+//    fast enough to close, otherwise reported as a "tangential zone";
 // a pair explained by none is refined; below the minimum size it is reported.
 //
 // Assumptions the guarantee rests on (each is a statement about inputs or a lemma not proven by
