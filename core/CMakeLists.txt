@@ -38,6 +38,10 @@ if(ZT_BUILD_BATCH)
   add_library(zonotrace_batch STATIC ${ZT_BATCH_SOURCES})
   add_library(zonotrace::batch ALIAS zonotrace_batch)
   target_link_libraries(zonotrace_batch PUBLIC zonotrace::model Threads::Threads PRIVATE CGAL::CGAL zt_warnings)
+  # -o OUT.step / OUT.brep: the joined section as OCCT edges (src/batch/export.cpp)
+  target_include_directories(zonotrace_batch SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+  target_link_libraries(zonotrace_batch PRIVATE TKernel TKMath TKG2d TKG3d TKGeomBase TKBRep TKGeomAlgo TKTopAlgo
+                        TKXSBase TKSTEP)
   target_compile_definitions(zonotrace_batch PUBLIC ZT_HAVE_BATCH=1)
   if(TARGET zonotrace_io)  # -o OUT.vtm / .glb: all curves of the job through the result writers
     target_link_libraries(zonotrace_batch PRIVATE zonotrace::io)

@@ -72,7 +72,9 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
   b->add_option("-o,--output", args->output,
                 "output file OUT.jsonl (default: stdout); OUT.vtm / OUT.glb / OUT.gltf: the records go to "
                 "OUT.<ext>.jsonl and OUT gets the faces tessellated and the curves per face pair (OUT.vtp: "
-                "the curves only)");
+                "the curves only); OUT.step / OUT.stp / OUT.brep: the records go to OUT.<ext>.jsonl and OUT "
+                "gets the section: the curves joined across faces into wires, one B-spline edge per face "
+                "pair's piece (pcurves on the faces in .brep). The summary lists the wires either way");
   b->add_option("--tolerance", args->tolerance, "absolute 3D tolerance")->check(CLI::PositiveNumber);
   b->add_option("--threads", args->threads, "worker threads (0: all cores); the output does not depend on it")
       ->check(CLI::NonNegativeNumber);

@@ -24,6 +24,7 @@
 #include "zonotrace/io/write.hpp"
 #endif
 #include "zonotrace/batch/batch.hpp"
+#include "zonotrace/batch/section.hpp"
 
 namespace zonotrace::batch {
 
@@ -134,7 +135,15 @@ int runJob(const JobOptions& o, std::ostream& err) {
   if (o.resume && o.output.empty()) return fail("--resume needs -o OUT.jsonl");
   // -o OUT.vtm / .glb / .gltf / .vtp: the records go to OUT.<ext>.jsonl (resumable), and at the end
   // OUT gets the scene: the model faces and the curves per face pair (vtp: all curves only).
-  std::string jsonlPath = o.output, scenePath;
+  // -o OUT.step / .stp / .brep: the records go to OUT.<ext>.jsonl, and OUT gets the joined
+  // section as OCCT edges (section.hpp), written before the summary (which reports it).
+  std::string jsonlPath = o.output, scenePath, sectionPath;
+  if (isSectionPath(o.output)) {
+    sectionPath = o.output;
+    jsonlPath = o.output + ".jsonl";
+    std::ofstream probe(sectionPath, std::ios::out | std::ios::app);  // fail now, not after the job
+    if (!probe) return fail(sectionPath + ": cannot open for writing");
+  }
   {
     std::string ext = std::filesystem::path(o.output).extension().string();
     for (auto& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
@@ -303,6 +312,7 @@ int runJob(const JobOptions& o, std::ostream& err) {
   std::uint64_t done = previous.size();
   for (const auto& [h, r] : previous) curvesSoFar += r["curves"].size();
   std::size_t nextSlot = 0, notDone = 0;
+  std::vector<FacePairRecord> written;  // for the joined section
   for (std::size_t k : mine) {
     const auto h = hashPair(bp.facePairs[k].faceA, bp.facePairs[k].faceB);
     nlohmann::json rec;
@@ -326,6 +336,7 @@ int runJob(const JobOptions& o, std::ostream& err) {
       ++done;
     }
     counts.add(rec);
+    written.push_back(recordFromJson(rec));
     *out << rec.dump() << '\n';
     out->flush();
     progress.update(done, curvesSoFar.load());
@@ -370,6 +381,29 @@ int runJob(const JobOptions& o, std::ostream& err) {
   // Stopped (SIGINT/SIGTERM): the pairs without a record; `--resume` does them.
   s["stopped"] = stopRequested();
   s["pairs_not_done"] = notDone;
+  // The curves joined across face pairs into wires (section.hpp), and -o OUT.step / .brep.
+  JoinOptions jo;
+  jo.tolerance = o.tolerance;
+  jo.edgeToleranceA = faceEdgeTolerances(A);
+  jo.edgeToleranceB = faceEdgeTolerances(Bref);
+  const auto joinStart = std::chrono::steady_clock::now();
+  const Section section = joinCurves(written, jo);
+  s["wires"] = toJson(section, written, jo);
+  s["wires"]["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - joinStart).count();
+  s["wires"]["edge_tolerances_a"] = jo.edgeToleranceA;  // for `zonotrace merge`, which joins again
+  s["wires"]["edge_tolerances_b"] = jo.edgeToleranceB;
+  std::string exportError;
+  if (!sectionPath.empty() && !stopRequested()) {
+    try {
+      const ExportStats es = writeSection(A, twoModels ? &B : nullptr, o.transformB, written, section, o.tolerance, sectionPath);
+      s["section_file"] = {{"path", sectionPath}, {"edges", es.edges}, {"wires", es.wires}, {"cubic_edges", es.cubicEdges},
+                           {"linear_edges", es.linearEdges}, {"pcurves", es.pcurves}, {"max_deviation", es.maxDeviation},
+                           {"seconds", es.seconds}};
+    } catch (const std::exception& e) {
+      exportError = e.what();
+      s["section_file"] = {{"path", sectionPath}, {"error", exportError}};
+    }
+  }
   s["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   {  // the process's peak resident memory (models, broad phase and every worker's face pairs)
     struct rusage ru {};
@@ -378,6 +412,7 @@ int runJob(const JobOptions& o, std::ostream& err) {
   *out << nlohmann::json{{"summary", s}}.dump() << '\n';
   out->flush();
   if (!*out) return fail((jsonlPath.empty() ? std::string("stdout") : jsonlPath) + ": write failed");
+  if (!exportError.empty()) return fail(exportError);
 #ifdef ZT_HAVE_IO
   if (!scenePath.empty() && !stopRequested()) {
     file.close();
@@ -501,6 +536,20 @@ int mergeShards(const std::vector<std::string>& inputs, const std::string& outpu
     s["pairs_not_done"] = notDone;
   }
   s["seconds"] = seconds;  // wall time of the slowest shard
+  {  // the wires of the whole job: the shards' curves joined again (with the shards' edge tolerances)
+    std::vector<FacePairRecord> all;
+    for (const auto& [key, j] : recs) all.push_back(recordFromJson(j));
+    JoinOptions jo;
+    jo.tolerance = s.value("tolerance", kDefaultTolerance);
+    const nlohmann::json w0 = s.value("wires", nlohmann::json::object());
+    jo.edgeToleranceA = w0.value("edge_tolerances_a", std::vector<double>{});
+    jo.edgeToleranceB = w0.value("edge_tolerances_b", std::vector<double>{});
+    nlohmann::json wj = toJson(joinCurves(all, jo), all, jo);
+    wj["edge_tolerances_a"] = jo.edgeToleranceA;
+    wj["edge_tolerances_b"] = jo.edgeToleranceB;
+    s["wires"] = std::move(wj);
+    s.erase("section_file");  // a shard's file holds that shard's curves only
+  }
   *out << nlohmann::json{{"summary", s}}.dump() << '\n';
   out->flush();
   if (!*out) return fail("write failed");
