@@ -198,24 +198,73 @@ Handle(Geom2d_BSplineCurve) cubic2d(const std::vector<Point2>& q, const std::vec
   }
 }
 
+/// A non-rational B-spline evaluated by de Boor from its flat knots, span found by bisection: OCCT's
+/// own evaluation finds the pole index by a linear scan of the knots (BSplCLib::PoleIndex), which
+/// made checking a curve of 16 000 vertices quadratic (5 s for screw.step's self-check).
+template <int Dim>
+struct FlatSpline {
+  int degree = 1;
+  std::vector<double> knots;                   ///< flat
+  std::vector<std::array<double, Dim>> poles;
+  std::array<double, Dim> operator()(double t) const {
+    const int p = degree;
+    const int n = static_cast<int>(poles.size());
+    // span k with knots[k] <= t < knots[k + 1], p <= k <= n - 1
+    const auto it = std::upper_bound(knots.begin() + p, knots.begin() + n, t);
+    const int k = std::clamp(static_cast<int>(it - knots.begin()) - 1, p, n - 1);
+    std::array<std::array<double, Dim>, 4> d{};
+    for (int j = 0; j <= p; ++j) d[static_cast<std::size_t>(j)] = poles[static_cast<std::size_t>(j + k - p)];
+    for (int r = 1; r <= p; ++r)
+      for (int j = p; j >= r; --j) {
+        const double lo = knots[static_cast<std::size_t>(j + k - p)], hi = knots[static_cast<std::size_t>(j + 1 + k - r)];
+        const double a = hi > lo ? (t - lo) / (hi - lo) : 0.0;
+        for (int c = 0; c < Dim; ++c)
+          d[static_cast<std::size_t>(j)][static_cast<std::size_t>(c)] =
+              (1 - a) * d[static_cast<std::size_t>(j - 1)][static_cast<std::size_t>(c)] + a * d[static_cast<std::size_t>(j)][static_cast<std::size_t>(c)];
+      }
+    return d[static_cast<std::size_t>(p)];
+  }
+};
+
+FlatSpline<3> flat(const Handle(Geom_BSplineCurve)& c) {
+  FlatSpline<3> f;
+  f.degree = c->Degree();
+  const TColStd_Array1OfReal& k = c->KnotSequence();
+  for (int i = k.Lower(); i <= k.Upper(); ++i) f.knots.push_back(k(i));
+  const TColgp_Array1OfPnt& P = c->Poles();
+  for (int i = P.Lower(); i <= P.Upper(); ++i) f.poles.push_back({P(i).X(), P(i).Y(), P(i).Z()});
+  return f;
+}
+
+FlatSpline<2> flat(const Handle(Geom2d_BSplineCurve)& c) {
+  FlatSpline<2> f;
+  f.degree = c->Degree();
+  const TColStd_Array1OfReal& k = c->KnotSequence();
+  for (int i = k.Lower(); i <= k.Upper(); ++i) f.knots.push_back(k(i));
+  const TColgp_Array1OfPnt2d& P = c->Poles();
+  for (int i = P.Lower(); i <= P.Upper(); ++i) f.poles.push_back({P(i).X(), P(i).Y()});
+  return f;
+}
+
 /// What a fit deviates by, sampled at the vertices and `perSpan` - 1 points inside each span:
 /// from the faces (|C(t) - S(p(t))|, each face) and from the span's chord.
 struct Deviation {
   double surface = 0, chord = 0;
 };
 
-Deviation measure(const Samples& s, const Handle(Geom_Curve)& c3, const Handle(Geom2d_Curve)& ca,
-                  const Handle(Geom2d_Curve)& cb, const model::Model& A, int fa, const model::Model& B, int fb, int perSpan) {
+Deviation measure(const Samples& s, const Handle(Geom_BSplineCurve)& curve, const Handle(Geom2d_BSplineCurve)& pcA,
+                  const Handle(Geom2d_BSplineCurve)& pcB, const model::Model& A, int fa, const model::Model& B, int fb, int perSpan) {
+  const FlatSpline<3> c3 = flat(curve);
+  const FlatSpline<2> ca = flat(pcA), cb = flat(pcB);
   Deviation d;
   for (std::size_t k = 0; k + 1 < s.t.size(); ++k)
     for (int j = 0; j <= perSpan; ++j) {
       if (j == perSpan && k + 2 < s.t.size()) continue;  // the next span's first sample
       const double t = s.t[k] + (s.t[k + 1] - s.t[k]) * j / perSpan;
-      const gp_Pnt P = c3->Value(t);
-      const Point3 p{P.X(), P.Y(), P.Z()};
+      const Point3 p = c3(t);
       d.chord = std::max(d.chord, segmentDistance(p, s.p[k], s.p[k + 1]));
-      const gp_Pnt2d uv = ca->Value(t), st = cb->Value(t);
-      const Vec3 sa = A.evaluateFace(fa, uv.X(), uv.Y()), sb = B.evaluateFace(fb, st.X(), st.Y());
+      const auto uv = ca(t), st = cb(t);
+      const Vec3 sa = A.evaluateFace(fa, uv[0], uv[1]), sb = B.evaluateFace(fb, st[0], st[1]);
       const double ea = dist3(p, sa), eb = dist3(p, sb);
       d.surface = std::max({d.surface, std::isnan(ea) ? HUGE_VAL : ea, std::isnan(eb) ? HUGE_VAL : eb});
     }
