@@ -4,7 +4,7 @@
 # compares with: ZT_CLI). No venv: the tests fail (they do not skip).
 set(ZT_VENV_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python)
 foreach(_zt_py_test IN ITEMS "Cases:test_cases.py test_errors.py test_stubs.py" "Batch:test_batch.py"
-                             "CadQuery:test_cadquery.py" "Cluster:test_cluster.py")
+                             "CadQuery:test_cadquery.py test_section_export.py" "Cluster:test_cluster.py")
   string(REPLACE ":" ";" _zt_parts "${_zt_py_test}")
   list(GET _zt_parts 0 _zt_name)
   list(GET _zt_parts 1 _zt_files)
