@@ -81,6 +81,14 @@ TEST(BatchJob, ShardsMergedEqualOneRun) {
   const auto merged = scratch("merged.jsonl").string();
   ASSERT_EQ(runCli("merge " + parts[0] + " " + parts[1] + " " + parts[2] + " -o " + merged, "merge").status, 0);
   EXPECT_EQ(zt_test::recordsWithoutTiming(merged), zt_test::recordsWithoutTiming(whole));
+  // The wires are joined again over all shards' curves: those of the one run.
+  nlohmann::json sumWhole, sumMerged;
+  batch::readRecords(whole, &sumWhole);
+  batch::readRecords(merged, &sumMerged);
+  sumWhole["wires"].erase("seconds");
+  ASSERT_TRUE(sumMerged.contains("wires"));
+  EXPECT_GT(sumWhole["wires"]["count"].get<int>(), 0);
+  EXPECT_EQ(sumMerged["wires"], sumWhole["wires"]);
   // A missing shard is reported (exit 2), not silently accepted.
   EXPECT_EQ(runCli("merge " + parts[0] + " " + parts[1] + " -o " + scratch("partial.jsonl").string(), "merge2").status, 2);
   // The same shard twice is an error.

@@ -92,16 +92,23 @@ struct ExportStats {
   double seconds = 0;
 };
 
-/// Writes the section's wires as OCCT edges, one edge per piece, consecutive edges sharing their
-/// vertex, to `path` (.step: STEPControl_Writer; .brep: BRepTools::Write), as a compound of wires.
-/// Each piece's 3D curve is a cubic B-spline interpolating its vertices (chord-length parameters);
-/// it is kept when, sampled at 8 points per span, it stays within `tolerance` of both faces
-/// (|C(t) - S(p(t))|, p the pcurve interpolated at the same parameters) and within `tolerance`
-/// of the polyline's... otherwise the degree-1 B-spline through the vertices (the polyline itself)
-/// is written. Pcurves on face A and face B (their OCCT faces; B moved by `transformB`, which must
-/// be rigid for B's pcurves to be written) are attached where the face is a STEP face; the edge
-/// tolerance is the largest deviation measured (at least `tolerance`). STEP keeps the 3D curves
-/// only (a curve set has no faces to hold pcurves); BREP keeps the pcurves and their surfaces.
+/// Writes the section's wires as OCCT edges, one edge per piece (consecutive edges share the vertex
+/// at their node), to `path` (.step / .stp: STEPControl_Writer; .brep: BRepTools::Write), as a
+/// compound of wires.
+/// Fit, per piece: vertices closer than 1e-3 tol to the previous one dropped, chord-length
+/// parameters t_k; the 3D curve is the cubic C2 B-spline interpolating the vertices at t_k
+/// (GeomAPI_Interpolate), the pcurves on face A and face B the cubics interpolating the records'
+/// (u,v) and (s,t) at the same t_k (Geom2dAPI_Interpolate; on a periodic face unwrapped across the
+/// seam). The cubic is kept when, sampled at each vertex and 7 points inside each span, it is within
+/// `tolerance` of both faces' surfaces (|C(t) - S(p(t))|, each face) and within 2 `tolerance` of the
+/// span's chord (the chords are within `tolerance` of the true curve: intersect.hpp (2)); otherwise
+/// the piece is written as degree-1 B-splines through the same vertices and parameters (the
+/// polyline itself). The edge's tolerance is the largest |C(t) - S(p(t))| measured, at least
+/// `tolerance` (so a degree-1 edge whose chords leave the surfaces by more says so).
+/// Pcurves are attached where the face is a STEP face (for B: its OCCT face moved by `transformB`,
+/// which must be rigid, else B's pcurves are left out). STEP keeps the 3D curves only: OCCT writes a
+/// compound of wires without faces as a curve set, read back as the edges in order, without the
+/// wires and pcurves; BREP keeps wires, shared vertices, pcurves and their surfaces.
 /// Throws std::runtime_error with the reason (unknown extension, unwritable path, OCCT failure).
 ExportStats writeSection(const model::Model& a, const model::Model* b, const std::optional<model::AffineMap>& transformB,
                          const std::vector<FacePairRecord>& records, const Section& section, double tolerance,
