@@ -65,7 +65,10 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
       "Models: STEP (.step/.stp) or Catmull-Clark control meshes (.obj/.off). Output: JSON Lines,\n"
       "one record per candidate face pair, then a summary. Exit 0: every pair complete; 2: some\n"
       "pair incomplete or failed, or some face not converted (without --allow-partial); 1: bad input;\n"
-      "130 / 143: stopped by SIGINT / SIGTERM (finished pairs and a summary written; --resume goes on).");
+      "130 / 143: stopped by SIGINT / SIGTERM (finished pairs and a summary written; --resume goes on).\n"
+      "The summary's \"wires\": the curves joined across neighbouring face pairs (ends within\n"
+      "5 tol + 2 x the faces' edge tolerances meet; three or more ends at a point are a junction,\n"
+      "never joined through), each wire with its pieces and face pairs (zonotrace/batch/section.hpp).");
   b->add_option("models", args->models, "A [B]: one model (all pairs of distinct faces) or two (A x B)")
       ->required()
       ->expected(1, 2);
