@@ -136,6 +136,22 @@ std::array<double, 2> periods(const model::Model& m, int face) {
   return {S->IsUPeriodic() ? S->UPeriod() : 0.0, S->IsVPeriodic() ? S->VPeriod() : 0.0};
 }
 
+/// Every m-th vertex and the last (the one before the last dropped when it would leave a span
+/// shorter than half the others), with their parameters in the whole piece.
+Samples everyMth(const Samples& s, std::size_t m) {
+  if (m <= 1) return s;
+  Samples o;
+  const auto take = [&](std::size_t k) {
+    o.p.push_back(s.p[k]), o.uv.push_back(s.uv[k]), o.st.push_back(s.st[k]), o.t.push_back(s.t[k]);
+  };
+  const std::size_t last = s.p.size() - 1;
+  std::size_t k = 0;
+  for (; k < last; k += m) take(k);
+  if (last - (k - m) < m / 2 && o.p.size() > 1) o.p.pop_back(), o.uv.pop_back(), o.st.pop_back(), o.t.pop_back();
+  take(last);
+  return o;
+}
+
 Handle(Geom_BSplineCurve) linear3d(const Samples& s) {
   const int n = static_cast<int>(s.p.size());
   TColgp_Array1OfPnt poles(1, n);
@@ -246,10 +262,11 @@ FlatSpline<2> flat(const Handle(Geom2d_BSplineCurve)& c) {
   return f;
 }
 
-/// What a fit deviates by, sampled at the vertices and `perSpan` - 1 points inside each span:
-/// from the faces (|C(t) - S(p(t))|, each face) and from the span's chord.
+/// What a fit deviates by, sampled at the vertices of the piece and `perSpan` - 1 points inside each
+/// of its spans: from the faces (|C(t) - S(p(t))|, each face), from the span's chord, and at the
+/// vertices from the vertex (a fit through every `m`-th vertex passes the others only near them).
 struct Deviation {
-  double surface = 0, chord = 0;
+  double surface = 0, chord = 0, vertex = 0;
 };
 
 Deviation measure(const Samples& s, const Handle(Geom_BSplineCurve)& curve, const Handle(Geom2d_BSplineCurve)& pcA,
@@ -262,6 +279,8 @@ Deviation measure(const Samples& s, const Handle(Geom_BSplineCurve)& curve, cons
       if (j == perSpan && k + 2 < s.t.size()) continue;  // the next span's first sample
       const double t = s.t[k] + (s.t[k + 1] - s.t[k]) * j / perSpan;
       const Point3 p = c3(t);
+      if (j == 0) d.vertex = std::max(d.vertex, dist3(p, s.p[k]));
+      if (j == perSpan) d.vertex = std::max(d.vertex, dist3(p, s.p[k + 1]));
       d.chord = std::max(d.chord, segmentDistance(p, s.p[k], s.p[k + 1]));
       const auto uv = ca(t), st = cb(t);
       const Vec3 sa = A.evaluateFace(fa, uv[0], uv[1]), sb = B.evaluateFace(fb, st[0], st[1]);
@@ -332,15 +351,23 @@ ExportStats writeSection(const model::Model& A, const model::Model* b, const std
       unwrap(s.uv, periods(A, rec.faceA));
       unwrap(s.st, periods(B, rec.faceB));
       if (s.p.size() < 2 || s.t.back() <= 0) continue;  // a curve shorter than minGap: a point of the wire
-      // The cubic where it passes, otherwise the polyline.
-      Handle(Geom_BSplineCurve) c3 = cubic3d(s);
-      Handle(Geom2d_BSplineCurve) ca = c3.IsNull() ? nullptr : cubic2d(s.uv, s.t);
-      Handle(Geom2d_BSplineCurve) cb = c3.IsNull() ? nullptr : cubic2d(s.st, s.t);
+      // The cubic through every m-th vertex for the largest m = 2^j that passes the check at all
+      // vertices (within tol of each; on the faces and near the chords as stated), then all
+      // vertices, otherwise the polyline.
+      Handle(Geom_BSplineCurve) c3;
+      Handle(Geom2d_BSplineCurve) ca, cb;
       Deviation dev;
-      bool cubic = !c3.IsNull() && !ca.IsNull() && !cb.IsNull();
-      if (cubic) {
-        dev = measure(s, c3, ca, cb, A, rec.faceA, B, rec.faceB, 8);
-        cubic = dev.surface <= tol && dev.chord <= 2 * tol;
+      bool cubic = false;
+      std::size_t m = 1;
+      while (s.p.size() / (2 * m) >= 4) m *= 2;
+      for (; m >= 1 && !cubic; m /= 2) {
+        const Samples kept = everyMth(s, m);
+        c3 = cubic3d(kept);
+        ca = c3.IsNull() ? nullptr : cubic2d(kept.uv, kept.t);
+        cb = c3.IsNull() ? nullptr : cubic2d(kept.st, kept.t);
+        if (c3.IsNull() || ca.IsNull() || cb.IsNull()) continue;
+        dev = measure(s, c3, ca, cb, A, rec.faceA, B, rec.faceB, m == 1 ? 8 : 2);
+        cubic = dev.surface <= tol && dev.chord <= 2 * tol && dev.vertex <= tol;
       }
       if (!cubic) {
         c3 = linear3d(s);

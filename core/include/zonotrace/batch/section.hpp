@@ -96,15 +96,17 @@ struct ExportStats {
 /// at their node), to `path` (.step / .stp: STEPControl_Writer; .brep: BRepTools::Write), as a
 /// compound of wires.
 /// Fit, per piece: vertices closer than 1e-3 tol to the previous one dropped, chord-length
-/// parameters t_k; the 3D curve is the cubic C2 B-spline interpolating the vertices at t_k
-/// (GeomAPI_Interpolate), the pcurves on face A and face B the cubics interpolating the records'
-/// (u,v) and (s,t) at the same t_k (Geom2dAPI_Interpolate; on a periodic face unwrapped across the
-/// seam). The cubic is kept when, sampled at each vertex and 7 points inside each span, it is within
-/// `tolerance` of both faces' surfaces (|C(t) - S(p(t))|, each face) and within 2 `tolerance` of the
-/// span's chord (the chords are within `tolerance` of the true curve: intersect.hpp (2)); otherwise
-/// the piece is written as degree-1 B-splines through the same vertices and parameters (the
-/// polyline itself). The edge's tolerance is the largest |C(t) - S(p(t))| measured, at least
-/// `tolerance` (so a degree-1 edge whose chords leave the surfaces by more says so).
+/// parameters t_k over all vertices; the 3D curve is the cubic C2 B-spline interpolating every m-th
+/// vertex (and the last) at its t_k (GeomAPI_Interpolate), the pcurves on face A and face B the
+/// cubics interpolating the records' (u,v) and (s,t) of the same vertices at the same t_k
+/// (Geom2dAPI_Interpolate; on a periodic face unwrapped across the seam). m is the largest power of
+/// two (at least 4 vertices kept) whose fit passes the check, sampled at every vertex of the piece
+/// and between vertices (1 point for m > 1, 7 for m = 1): within `tolerance` of each vertex, within
+/// `tolerance` of both faces' surfaces (|C(t) - S(p(t))|, each face) and within 2 `tolerance` of
+/// the polyline's chord there (the chords are within `tolerance` of the true curve:
+/// intersect.hpp (2)). When no m passes, the piece is written as degree-1 B-splines through all its
+/// vertices (the polyline itself). The edge's tolerance is the largest |C(t) - S(p(t))| measured, at
+/// least `tolerance` (so a degree-1 edge whose chords leave the surfaces by more says so).
 /// Pcurves are attached where the face is a STEP face (for B: its OCCT face moved by `transformB`,
 /// which must be rigid, else B's pcurves are left out). STEP keeps the 3D curves only: OCCT writes a
 /// compound of wires without faces as a curve set, read back as the edges in order, without the
