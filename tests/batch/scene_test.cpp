@@ -175,7 +175,19 @@ TEST(BatchScene, VtmHasAFaceBlockPerFaceAndACurveBlockPerPair) {
   for (const auto& blk : blocks) pairBlocks += blk.name.rfind("curves/", 0) == 0 ? 1 : 0;
   EXPECT_GT(withCurves, 0u);
   EXPECT_EQ(pairBlocks, withCurves);
-  EXPECT_EQ(blocks.size(), faceBlocks + pairBlocks);  // nothing else
+  // The wires: one polyline each, as the summary lists them.
+  nlohmann::json sum;
+  batch::readRecords(out + ".jsonl", &sum);
+  ASSERT_TRUE(byName.count("wires"));
+  const io::VtmPolyBlock& wires = *byName["wires"];
+  const auto& listed = sum.at("wires").at("wires");
+  ASSERT_EQ(static_cast<std::size_t>(wires.lines), listed.size());
+  for (std::size_t w = 0; w < listed.size(); ++w) {
+    EXPECT_EQ(wires.cellData.at("wire")[w], static_cast<double>(w));
+    EXPECT_EQ(wires.cellData.at("closed")[w], listed[w].at("closed").get<bool>() ? 1.0 : 0.0);
+    EXPECT_EQ(wires.cellData.at("pieces")[w], static_cast<double>(listed[w].at("pieces").size()));
+  }
+  EXPECT_EQ(blocks.size(), faceBlocks + pairBlocks + 1);  // nothing else
 }
 
 TEST(BatchScene, OneModelJobHasNoModelB) {
@@ -215,7 +227,12 @@ TEST(BatchScene, GlbIsValidWithANodePerFaceAndPair) {
   };
   const auto* root = node("zonotrace batch");
   ASSERT_NE(root, nullptr);
-  EXPECT_EQ(root->at("children").size(), 3u);  // model_a, model_b, curves
+  EXPECT_EQ(root->at("children").size(), 4u);  // model_a, model_b, curves, wires
+  const nlohmann::json* wires = node("wires");
+  ASSERT_NE(wires, nullptr);
+  nlohmann::json sum;
+  batch::readRecords(out + ".jsonl", &sum);
+  EXPECT_EQ(g["meshes"][wires->at("mesh").get<std::size_t>()]["primitives"].size(), sum.at("wires").at("count").get<std::size_t>());
   EXPECT_EQ(root->at("translation").size(), 3u);
   const auto* ma = node("model_a");
   const auto* mb = node("model_b");

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "zonotrace/batch/batch.hpp"
+#include "zonotrace/batch/section.hpp"
 #ifdef ZT_HAVE_IO
 #include "zonotrace/io/scene.hpp"
 #include "zonotrace/io/tessellate.hpp"
@@ -98,6 +99,14 @@ void writeScene(const model::Model& a, const model::Model* b, const std::vector<
     c.isolatedPoints = r.isolatedPoints;
     scene.pairs.push_back(std::move(c));
   }
+  // The curves joined across face pairs (as in the summary; section.hpp).
+  JoinOptions jo;
+  jo.tolerance = tolerance;
+  jo.edgeToleranceA = faceEdgeTolerances(a);
+  jo.edgeToleranceB = faceEdgeTolerances(b != nullptr ? *b : a);
+  const Section section = joinCurves(records, jo);
+  for (std::size_t w = 0; w < section.wires.size(); ++w)
+    scene.wires.push_back({wirePoints(section, w, records), section.wires[w].closed, section.wires[w].pieces.size()});
   io::writeSceneFile(scene, format, path);  // io::WriteError is a std::runtime_error
 #else
   (void)a, (void)b, (void)records, (void)tolerance, (void)summary;

@@ -1,13 +1,16 @@
 // Batch scene writer: model faces as meshes, curves per face pair (layout: zonotrace/io/scene.hpp).
 #include "zonotrace/io/scene.hpp"
 
+#include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkFieldData.h>
 #include <vtkIntArray.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
+#include <vtkPoints.h>
 #include <vtkStringArray.h>
 
+#include <algorithm>
 #include <ostream>
 
 #include "file_output.hpp"
@@ -20,6 +23,10 @@ namespace {
 using namespace detail;
 
 bool hasContent(const SceneCurves& p) { return !p.curves.empty() || !p.isolatedPoints.empty(); }
+
+bool hasWires(const Scene& s) {
+  return std::any_of(s.wires.begin(), s.wires.end(), [](const SceneWire& w) { return w.points.size() >= 2; });
+}
 
 std::string pairName(const SceneCurves& p) { return "faces " + std::to_string(p.faceA) + "-" + std::to_string(p.faceB); }
 
@@ -69,6 +76,29 @@ void writeSceneVtm(const Scene& scene, const std::string& path) {
     setBlock(curves, k++, pd, pairName(p).c_str());
   }
   setBlock(root, index++, curves, "curves");
+  if (hasWires(scene)) {
+    auto pd = vtkSmartPointer<vtkPolyData>::New();
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    vtkNew<vtkCellArray> lines;
+    auto wireId = named<vtkIntArray>("wire"), closed = named<vtkIntArray>("closed"), pieces = named<vtkIntArray>("pieces");
+    for (std::size_t w = 0; w < scene.wires.size(); ++w) {
+      const SceneWire& sw = scene.wires[w];
+      if (sw.points.size() < 2) continue;
+      const vtkIdType first = points->GetNumberOfPoints();
+      for (const auto& p : sw.points) points->InsertNextPoint(p[0], p[1], p[2]);
+      lines->InsertNextCell(static_cast<vtkIdType>(sw.points.size()) + (sw.closed ? 1 : 0));
+      for (vtkIdType k = 0; k < static_cast<vtkIdType>(sw.points.size()); ++k) lines->InsertCellPoint(first + k);
+      if (sw.closed) lines->InsertCellPoint(first);
+      wireId->InsertNextValue(static_cast<int>(w));
+      closed->InsertNextValue(sw.closed ? 1 : 0);
+      pieces->InsertNextValue(static_cast<int>(sw.pieces));
+    }
+    pd->SetPoints(points);
+    pd->SetLines(lines);
+    for (auto* a : {wireId.Get(), closed.Get(), pieces.Get()}) pd->GetCellData()->AddArray(a);
+    setBlock(root, index++, pd, "wires");
+  }
   writeMultiBlock(root, path);
 }
 
@@ -132,6 +162,26 @@ void writeSceneGltf(const Scene& scene, bool binary, std::ostream& out) {
   }
   counts["curves"] = pairs;
   root.children.push_back(b.addNode(std::move(curves)));
+  std::size_t wires = 0;
+  if (hasWires(scene)) {
+    const int wireMaterial = b.addMaterial("wire", {0.95, 0.80, 0.10, 1.0}, false);
+    std::vector<tinygltf::Primitive> prims;
+    for (const auto& w : scene.wires) {
+      if (w.points.size() < 2) continue;
+      tinygltf::Primitive prim;
+      prim.mode = w.closed ? TINYGLTF_MODE_LINE_LOOP : TINYGLTF_MODE_LINE_STRIP;
+      prim.attributes["POSITION"] = b.addFloats(relative(w.points, origin), 3, true);
+      prim.material = wireMaterial;
+      prims.push_back(std::move(prim));
+    }
+    wires = prims.size();
+    tinygltf::Node node;
+    node.name = "wires";
+    node.extras = toValue({{"wires", wires}});
+    node.mesh = b.addMesh(node.name, std::move(prims));
+    root.children.push_back(b.addNode(std::move(node)));
+  }
+  counts["wires"] = wires;
   const int rootIndex = b.addNode(std::move(root));
 
   nlohmann::json info = scene.info.is_object() ? scene.info : nlohmann::json::object();

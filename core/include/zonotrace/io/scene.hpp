@@ -16,6 +16,9 @@
 //       parameters and curve_id, cell data closed / tangential / kind / item_id / ends, the
 //       result field data: status = complete unless the pair was not, status_reason = its error)
 //       plus field data face_a, face_b (int) and pair_status (complete | incomplete | error).
+//   wires (when there are any) — one polydata: a polyline per wire (the curves joined across face
+//       pairs, zonotrace/batch/section.hpp), cell data wire (its index in the summary's wires),
+//       closed, pieces (how many face-pair curves it joins).
 // glb / gltf: one scene; root node "zonotrace batch" whose translation is the centre of the bounding
 //   box of every mesh and curve; every POSITION is float32 relative to it (as in write.hpp;
 //   asset.extras.zonotrace says so and holds Scene::info). Below the root:
@@ -25,6 +28,8 @@
 //     node "curves", children "faces I-J": one primitive per curve (LINE_LOOP closed, LINE_STRIP
 //       open, POINTS for a one-vertex curve) with _UV_A / _ST_B, one POINTS primitive for the
 //       isolated points; material "curve" (red). Node extras: face_a, face_b, status, curves.
+//     node "wires" (when there are any): one mesh, a LINE_LOOP (closed) or LINE_STRIP primitive
+//       per wire, POSITION only, material "wire" (yellow); extras wires (count).
 // Other formats (json, vtp) throw WriteError: they hold one result, not a scene.
 #include <array>
 #include <string>
@@ -59,9 +64,17 @@ struct SceneCurves {
   std::vector<IsolatedPoint> isolatedPoints;
 };
 
+/// A wire: curves of neighbouring face pairs joined end to end (their (u,v) are per face: not kept).
+struct SceneWire {
+  std::vector<Point3> points;  ///< closed: the first point not repeated
+  bool closed = false;
+  std::size_t pieces = 0;
+};
+
 struct Scene {
   std::vector<SceneModel> models;
   std::vector<SceneCurves> pairs;  ///< only pairs with curves or isolated points are written
+  std::vector<SceneWire> wires;    ///< wires with fewer than 2 points are not drawn
   double tolerance = 0;            ///< of the curves
   nlohmann::json info = nlohmann::json::object();  ///< glTF asset.extras.zonotrace (e.g. the job summary)
 };
