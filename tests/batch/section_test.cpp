@@ -431,6 +431,40 @@ TEST(SectionJob, StepReadBackHasTheEdges) {
     }
 }
 
+// The rounded box (Catmull-Clark, 54 ptex faces) cut by a plane: one piece per ptex face the plane
+// crosses, joined into one closed wire; the .brep holds it as one closed wire of as many edges, each
+// edge ending where the next begins (no pcurves: subdivision faces are not OCCT faces).
+TEST(SectionJob, SubdivisionPtexPiecesAreOneClosedWire) {
+  const std::string out = scratch("rounded_box_section.brep").string();
+  const std::string ex = ZT_EXAMPLES_DIR;
+  const CliRun r = runCli("batch " + ex + "/rounded_box.obj " + ex + "/plane.obj --progress none -o " + out, "rounded_box");
+  ASSERT_EQ(r.status, 0) << r.err;
+  nlohmann::json sum;
+  std::vector<batch::FacePairRecord> recs;
+  for (const auto& rj : batch::readRecords(out + ".jsonl", &sum)) recs.push_back(batch::recordFromJson(rj));
+  std::size_t curves = 0;
+  for (const auto& rec : recs) curves += rec.curves.size();
+  ASSERT_GT(curves, 4u);
+  const nlohmann::json& w = sum.at("wires");
+  ASSERT_EQ(w.at("count").get<int>(), 1);
+  EXPECT_EQ(w.at("closed").get<int>(), 1);
+  EXPECT_EQ(w.at("wires")[0].at("pieces").size(), curves);
+  TopoDS_Shape s;
+  BRep_Builder bb;
+  ASSERT_TRUE(BRepTools::Read(s, out.c_str(), bb));
+  std::size_t wires = 0;
+  const std::vector<TopoDS_Edge> edges = edgesInOrder(s, wires);
+  EXPECT_EQ(wires, 1u);
+  ASSERT_EQ(edges.size(), curves);
+  for (std::size_t k = 0; k < edges.size(); ++k) {
+    TopoDS_Vertex common;
+    EXPECT_TRUE(TopExp::CommonVertex(edges[k], edges[(k + 1) % edges.size()], common)) << k;
+  }
+  const auto [count, closed] = components(s);
+  EXPECT_EQ(count, 1u);
+  EXPECT_EQ(closed, 1u);
+}
+
 TEST(SectionJob, UnwritableOutputIsOneClearErrorBeforeTheJob) {
   for (const std::string ext : {".step", ".brep"}) {
     const std::string bad = "/nonexistent_zt_dir/section" + ext;
