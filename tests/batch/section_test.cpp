@@ -69,11 +69,18 @@ std::vector<Point3> arc(double a0, double a1, int n) {
 TEST(SectionJoin, ArcsOfALoopInAnyOrderAndDirectionAreOneClosedWire) {
   std::vector<batch::FacePairRecord> recs;
   const int order[6] = {3, 0, 5, 1, 4, 2};
+  std::mt19937 rng(3);
+  std::normal_distribution<double> gauss;
+  const auto jitter = [&](Point3& p) {  // 0.45 tol in a random direction
+    const Point3 d{gauss(rng), gauss(rng), gauss(rng)};
+    const double n = std::hypot(d[0], d[1], d[2]);
+    for (std::size_t i = 0; i < 3; ++i) p[i] += 0.45 * kTol * d[i] / n;
+  };
   for (int k : order) {
     auto pts = arc(k * M_PI / 3, (k + 1) * M_PI / 3, 20);
     if (k % 2 == 1) std::reverse(pts.begin(), pts.end());
     // the ends as two neighbouring face pairs find them: within tol of each other, not equal
-    pts.front()[2] += 0.4 * kTol, pts.back()[2] -= 0.4 * kTol;
+    jitter(pts.front()), jitter(pts.back());
     recs.push_back(recordOf(0, 10 + k, std::move(pts)));
   }
   const batch::Section s = batch::joinCurves(recs, {kTol, {}, {}});
