@@ -139,7 +139,17 @@ TEST(SectionJoin, EndsJoinWithinTheRuleAndNoFarther) {
     std::vector<batch::FacePairRecord> recs{recordOf(0, 1, {{0, 0, 0}, {1, 0, 0}}, "b:trim", label),
                                             recordOf(0, 2, {{1 + gap, 0, 0}, {2, 0, 0}}, label, "b:trim")};
     batch::JoinOptions o{kTol, {}, {0, edgeTol, edgeTol}};
-    return batch::joinCurves(recs, o).wires.size();
+    const batch::Section s = batch::joinCurves(recs, o);
+    // Not joined but within kGapFactor (100) x the join distance: listed as a gap, with its length.
+    if (s.wires.size() == 2 && gap < 100 * (5 * kTol + 4 * edgeTol)) {
+      EXPECT_EQ(s.gaps.size(), 1u) << gap;
+      if (!s.gaps.empty()) {
+        EXPECT_NEAR(s.gaps[0].distance, gap, 1e-12);
+      }
+    } else {
+      EXPECT_TRUE(s.gaps.empty()) << gap;
+    }
+    return s.wires.size();
   };
   // r = 2.5 tol each for ends not on a trim: joined up to 5 tol apart.
   EXPECT_EQ(gapRun(4.9 * kTol, "interior", 0), 1u);
@@ -149,6 +159,8 @@ TEST(SectionJoin, EndsJoinWithinTheRuleAndNoFarther) {
   EXPECT_EQ(gapRun(5 * kTol + 4.1e-4, "b:trim", 1e-4), 2u);
   // Face A's edge tolerances do not widen an end on B's trim.
   EXPECT_EQ(gapRun(1e-5, "a:trim", 0), 2u);
+  // A gap of 1 mm at tol 1e-6 is a gap in the part, not a near miss: not listed.
+  EXPECT_EQ(gapRun(1e-3, "interior", 0), 2u);
 }
 
 TEST(SectionJoin, TwoHundredThousandPiecesJoinInLinearTime) {

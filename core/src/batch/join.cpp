@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <set>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
@@ -167,6 +168,49 @@ Section joinCurves(const std::vector<FacePairRecord>& records, const JoinOptions
     else if (degree[n] >= 3) ++s.junctions;
   }
 
+  // Near misses: each free end and the nearest other free end within kGapFactor (r_p + r_q).
+  {
+    std::vector<std::size_t> free;
+    std::vector<double> radius(s.nodes.size(), 0);
+    for (std::size_t n = 0; n < s.nodes.size(); ++n) {
+      for (std::size_t k : endsOfNode[n]) radius[n] = std::max(radius[n], ends[k].radius);
+      if (degree[n] == 1) free.push_back(n);
+    }
+    double gcell = 0;
+    for (std::size_t n : free) gcell = std::max(gcell, 2 * kGapFactor * radius[n]);
+    if (gcell > 0 && free.size() > 1) {
+      const auto keyOf = [&](const Point3& p) {
+        const auto q = [&](double x) {
+          const double f = std::floor(x / gcell);
+          return std::isfinite(f) ? static_cast<std::int64_t>(std::clamp(f, -4e18, 4e18)) : std::int64_t{0};
+        };
+        return CellKey{q(p[0]), q(p[1]), q(p[2])};
+      };
+      std::unordered_map<CellKey, std::vector<std::size_t>, CellHash> grid;
+      for (std::size_t n : free) grid[keyOf(s.nodes[n].point)].push_back(n);
+      std::set<std::pair<long, long>> seen;
+      for (std::size_t n : free) {
+        const CellKey c = keyOf(s.nodes[n].point);
+        std::size_t best = SIZE_MAX;
+        double bestD = HUGE_VAL;
+        for (std::int64_t dx = -1; dx <= 1; ++dx)
+          for (std::int64_t dy = -1; dy <= 1; ++dy)
+            for (std::int64_t dz = -1; dz <= 1; ++dz) {
+              const auto it = grid.find({c.x + dx, c.y + dy, c.z + dz});
+              if (it == grid.end()) continue;
+              for (std::size_t m : it->second) {
+                const double d = dist3(s.nodes[n].point, s.nodes[m].point);
+                if (m != n && d <= kGapFactor * (radius[n] + radius[m]) && d < bestD) best = m, bestD = d;
+              }
+            }
+        if (best == SIZE_MAX) continue;
+        const std::pair<long, long> key{static_cast<long>(std::min(n, best)), static_cast<long>(std::max(n, best))};
+        if (!seen.insert(key).second) continue;
+        s.gaps.push_back({key.first, key.second, bestD});
+      }
+    }
+  }
+
   std::vector<char> used(refs.size(), 0);
   const auto piece = [&](std::size_t i, bool reversed) {
     WirePiece p{refs[i].record, refs[i].curve, reversed, -1, -1};
@@ -274,20 +318,22 @@ nlohmann::json toJson(const Section& s, const std::vector<FacePairRecord>& recor
       junctions.push_back({{"point", s.nodes[n].point}, {"curves", s.nodes[n].degree}, {"spread", s.nodes[n].spread}});
     }
   j["junctions"] = std::move(junctions);
+  nlohmann::json gaps = nlohmann::json::array();
+  for (const SectionGap& g : s.gaps)
+    gaps.push_back({{"points", {s.nodes[static_cast<std::size_t>(g.a)].point, s.nodes[static_cast<std::size_t>(g.b)].point}},
+                    {"distance", g.distance}});
+  j["gaps"] = std::move(gaps);  // free ends nearer than kGapFactor x their join distance: look there
   nlohmann::json wires = nlohmann::json::array();
   for (std::size_t k = 0; k < s.wires.size(); ++k) {
     const SectionWire& w = s.wires[k];
     nlohmann::json wj;
     wj["closed"] = w.closed;
     nlohmann::json pieces = nlohmann::json::array(), pairs = nlohmann::json::array();
-    std::vector<std::pair<int, int>> seen;
+    std::set<std::pair<int, int>> seen;
     for (const WirePiece& p : w.pieces) {
       const FacePairRecord& r = records.at(p.record);
       pieces.push_back({{"face_a", r.faceA}, {"face_b", r.faceB}, {"curve", p.curve}, {"reversed", p.reversed}});
-      if (std::find(seen.begin(), seen.end(), std::pair{r.faceA, r.faceB}) == seen.end()) {
-        seen.emplace_back(r.faceA, r.faceB);
-        pairs.push_back({r.faceA, r.faceB});
-      }
+      if (seen.insert({r.faceA, r.faceB}).second) pairs.push_back({r.faceA, r.faceB});
     }
     wj["pieces"] = std::move(pieces);
     wj["face_pairs"] = std::move(pairs);

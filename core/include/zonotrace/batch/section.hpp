@@ -56,10 +56,20 @@ struct SectionWire {
   long start = -1, end = -1;
 };
 
+/// Two free ends nearer each other than kGapFactor times their join distance (but not joined):
+/// most likely one point of the section that two face pairs cut at a grazing angle, shown so a
+/// user can look (the wires stay apart).
+struct SectionGap {
+  long a = -1, b = -1;  ///< nodes (free ends), a < b
+  double distance = 0;
+};
+inline constexpr double kGapFactor = 100;
+
 struct Section {
   std::vector<SectionWire> wires;
   std::vector<SectionNode> nodes;  ///< every group of ends (joins, free ends, junctions)
   std::size_t joins = 0, freeEnds = 0, junctions = 0;
+  std::vector<SectionGap> gaps;    ///< each free end with its nearest such free end, once per pair
 };
 
 struct JoinOptions {
