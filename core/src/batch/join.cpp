@@ -49,6 +49,15 @@ struct CellHash {
   }
 };
 
+/// The grid cell of p (cells of side `size`); non-finite coordinates all go to cell 0.
+CellKey cellOf(const Point3& p, double size) {
+  const auto q = [&](double x) {
+    const double f = std::floor(x / size);
+    return std::isfinite(f) ? static_cast<std::int64_t>(std::clamp(f, -4e18, 4e18)) : std::int64_t{0};
+  };
+  return CellKey{q(p[0]), q(p[1]), q(p[2])};
+}
+
 double edgeTol(const std::vector<double>& v, int face) {
   return face >= 0 && static_cast<std::size_t>(face) < v.size() ? v[static_cast<std::size_t>(face)] : 0.0;
 }
@@ -95,13 +104,7 @@ Section joinCurves(const std::vector<FacePairRecord>& records, const JoinOptions
   for (const End& e : ends) cell = std::max(cell, 2 * e.radius);
   if (cell > 0 && !ends.empty()) {
     std::unordered_map<CellKey, std::vector<std::size_t>, CellHash> grid;
-    const auto keyOf = [&](const Point3& p) {
-      const auto q = [&](double x) {
-        const double f = std::floor(x / cell);
-        return std::isfinite(f) ? static_cast<std::int64_t>(std::clamp(f, -4e18, 4e18)) : std::int64_t{0};
-      };
-      return CellKey{q(p[0]), q(p[1]), q(p[2])};
-    };
+    const auto keyOf = [&](const Point3& p) { return cellOf(p, cell); };
     for (std::size_t k = 0; k < ends.size(); ++k) grid[keyOf(ends[k].p)].push_back(k);
     for (std::size_t k = 0; k < ends.size(); ++k) {
       const CellKey c = keyOf(ends[k].p);
@@ -179,13 +182,7 @@ Section joinCurves(const std::vector<FacePairRecord>& records, const JoinOptions
     double gcell = 0;
     for (std::size_t n : free) gcell = std::max(gcell, 2 * kGapFactor * radius[n]);
     if (gcell > 0 && free.size() > 1) {
-      const auto keyOf = [&](const Point3& p) {
-        const auto q = [&](double x) {
-          const double f = std::floor(x / gcell);
-          return std::isfinite(f) ? static_cast<std::int64_t>(std::clamp(f, -4e18, 4e18)) : std::int64_t{0};
-        };
-        return CellKey{q(p[0]), q(p[1]), q(p[2])};
-      };
+      const auto keyOf = [&](const Point3& p) { return cellOf(p, gcell); };
       std::unordered_map<CellKey, std::vector<std::size_t>, CellHash> grid;
       for (std::size_t n : free) grid[keyOf(s.nodes[n].point)].push_back(n);
       std::set<std::pair<long, long>> seen;
