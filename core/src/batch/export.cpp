@@ -366,6 +366,13 @@ std::optional<gp_Trsf> rigid(const model::AffineMap& m) {
         Handle(Geom2d_BSplineCurve) ca, cb;
         Deviation dev;
         bool cubic = false;
+        // The records' own vertices off the faces (a trim crossing is a chord's lerp in 3D and in
+        // the parameters, up to a few tol off a curved face): a fit is not asked to do better.
+        double input = 0;
+        for (std::size_t k = 0; k < s.p.size(); ++k)
+          input = std::max({input, dist3(s.p[k], A.evaluateFace(rec.faceA, s.uv[k][0], s.uv[k][1])),
+                            dist3(s.p[k], B.evaluateFace(rec.faceB, s.st[k][0], s.st[k][1]))});
+        const double surfaceBound = std::isfinite(input) ? std::max(tol, input) : tol;
         std::size_t m = 1;
         while (s.p.size() / (2 * m) >= 4) m *= 2;
         for (; m >= 1 && !cubic; m /= 2) {
@@ -375,7 +382,7 @@ std::optional<gp_Trsf> rigid(const model::AffineMap& m) {
           cb = c3.IsNull() ? nullptr : cubic2d(kept.st, kept.t);
           if (c3.IsNull() || ca.IsNull() || cb.IsNull()) continue;
           dev = measure(s, c3, ca, cb, A, rec.faceA, B, rec.faceB, m == 1 ? 8 : 2);
-          cubic = dev.surface <= tol && dev.chord <= 2 * tol && dev.vertex <= tol;
+          cubic = dev.surface <= surfaceBound && dev.chord <= 2 * tol && dev.vertex <= tol;
         }
         if (!cubic) {
           c3 = linear3d(s);

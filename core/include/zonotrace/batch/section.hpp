@@ -112,9 +112,11 @@ struct ExportStats {
 /// (Geom2dAPI_Interpolate; on a periodic face unwrapped across the seam). m is the largest power of
 /// two (at least 4 vertices kept) whose fit passes the check, sampled at every vertex of the piece
 /// and between vertices (1 point for m > 1, 7 for m = 1): within `tolerance` of each vertex, within
-/// `tolerance` of both faces' surfaces (|C(t) - S(p(t))|, each face) and within 2 `tolerance` of
-/// the polyline's chord there (the chords are within `tolerance` of the true curve:
-/// intersect.hpp (2)). When no m passes, the piece is written as degree-1 B-splines through all its
+/// max(`tolerance`, D) of both faces' surfaces (|C(t) - S(p(t))|, each face; D = the records' own
+/// largest |P_k - S(uv_k)| on the piece, a fit is not asked to beat its input: a trim crossing is
+/// a lerp of the chord in 3D and in (u,v), up to a few tol off a curved face) and within
+/// 2 `tolerance` of the polyline's chord there (the chords are within `tolerance` of the true
+/// curve: intersect.hpp (2)). When no m passes, the piece is written as degree-1 B-splines through all its
 /// vertices (the polyline itself). The edge's tolerance is the largest |C(t) - S(p(t))| measured, at
 /// least `tolerance` (so a degree-1 edge whose chords leave the surfaces by more says so).
 /// Pcurves are attached where the face is a STEP face (for B: its OCCT face moved by `transformB`,
