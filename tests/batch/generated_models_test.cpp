@@ -261,6 +261,12 @@ ModelOutcome runModel(unsigned seed) {
     EXPECT_EQ(out.missed, 0u) << "the Section has curve points that ours misses";
   }
   EXPECT_LT(out.worstEnd, kEndRadius);
+  // The joined wires against the Section's connected pieces (printed, not asserted: the Section
+  // can split a curve at a tangency or miss one, and then its pieces differ from ours).
+  const auto [secPieces, secClosed] = components(sec.Shape());
+  std::cout << "seed " << seed << ": wires " << sum["wires"]["count"] << " (" << sum["wires"]["closed"] << " closed, "
+            << sum["wires"]["junctions"].size() << " junctions, " << sum["wires"]["free_ends"] << " free ends) vs the Section's "
+            << secPieces << " connected pieces (" << secClosed << " closed)\n";
   std::cout << "seed " << seed << " [" << what << ", " << part.size << " mm]: " << sum["faces_a"] << " faces, "
             << out.pairs << " face pairs (" << out.incomplete << " incomplete), " << out.curves << " curves; ours "
             << out.ourSeconds << " s (slowest pair " << out.maxPairSeconds << " s) vs Section " << out.sectionSeconds

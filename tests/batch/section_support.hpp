@@ -1,6 +1,8 @@
 #pragma once
 // Distances between our curves and OpenCASCADE's section edges, for the real-model tests.
 #include <algorithm>
+#include <map>
+#include <numeric>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -15,7 +17,10 @@
 #include <TopoDS.hxx>
 #include <TopoDS_Face.hxx>
 #include <GeomAPI_ProjectPointOnCurve.hxx>
+#include <TopExp.hxx>
 #include <TopExp_Explorer.hxx>
+#include <TopTools_IndexedDataMapOfShapeListOfShape.hxx>
+#include <TopTools_IndexedMapOfShape.hxx>
 #include <TopoDS_Vertex.hxx>
 #include <Geom_Curve.hxx>
 #include <gp_Pnt.hxx>
@@ -174,6 +179,44 @@ inline double distToPolylines(const std::vector<IntersectionCurve>& cs, const Po
     if (n == 1) best = std::min(best, std::hypot(p[0] - c.points[0][0], p[1] - c.points[0][1], p[2] - c.points[0][2]));
   }
   return best;
+}
+
+/// Connected components of a compound of edges by shared vertices (as BRepAlgoAPI_Section shares
+/// them): (component count, how many are closed: every vertex on exactly two edge ends).
+inline std::pair<std::size_t, std::size_t> components(const TopoDS_Shape& s) {
+  TopTools_IndexedDataMapOfShapeListOfShape vToE;
+  TopExp::MapShapesAndAncestors(s, TopAbs_VERTEX, TopAbs_EDGE, vToE);
+  TopTools_IndexedMapOfShape edges;
+  TopExp::MapShapes(s, TopAbs_EDGE, edges);
+  std::vector<int> parent(static_cast<std::size_t>(edges.Extent()) + 1);
+  std::iota(parent.begin(), parent.end(), 0);
+  const auto find = [&](int x) {
+    while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    return x;
+  };
+  std::vector<char> open(parent.size(), 0);
+  std::vector<std::pair<int, int>> vertexDegree;  // (first edge, degree)
+  for (int v = 1; v <= vToE.Extent(); ++v) {
+    const TopTools_ListOfShape& es = vToE(v);
+    int first = -1, degree = 0;
+    for (const auto& e : es) {
+      const int i = edges.FindIndex(e);
+      ++degree;
+      if (first < 0) first = i;
+      else parent[static_cast<std::size_t>(find(i))] = find(first);
+    }
+    // a closed edge lists its vertex twice
+    vertexDegree.push_back({first, degree});
+  }
+  for (const auto& [e, d] : vertexDegree)
+    if (d != 2) open[static_cast<std::size_t>(e)] = 1;
+  std::map<int, bool> comp;  // root -> closed
+  for (int i = 1; i <= edges.Extent(); ++i) comp.emplace(find(i), true);
+  for (const auto& [e, d] : vertexDegree)
+    if (d != 2) comp[find(e)] = false;
+  std::size_t closed = 0;
+  for (const auto& [root, c] : comp) closed += c ? 1 : 0;
+  return {comp.size(), closed};
 }
 
 }  // namespace zt_test

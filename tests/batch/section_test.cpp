@@ -29,8 +29,6 @@
 #include <Geom2d_Curve.hxx>
 #include <STEPControl_Reader.hxx>
 #include <TopExp.hxx>
-#include <TopTools_IndexedDataMapOfShapeListOfShape.hxx>
-#include <TopTools_IndexedMapOfShape.hxx>
 #include <TopoDS_Iterator.hxx>
 
 #include "batch_support.hpp"
@@ -134,14 +132,16 @@ TEST(SectionJoin, ThreeCurvesMeetingAtAPointAreAJunctionNotAJoin) {
   EXPECT_EQ(pieces, 4u);
 }
 
-TEST(SectionJoin, EndsJoinWithinTheRuleAndNoFarther) {
+TEST(SectionJoin, EndsJoinWithinTheRulesAndNoFarther) {
+  // Two curves along x, the second starting `gap` after the first ends; B's faces 1 and 2 have
+  // edges of tolerance `edgeTol`, A's none.
   const auto gapRun = [](double gap, const std::string& label, double edgeTol) {
     std::vector<batch::FacePairRecord> recs{recordOf(0, 1, {{0, 0, 0}, {1, 0, 0}}, "b:trim", label),
                                             recordOf(0, 2, {{1 + gap, 0, 0}, {2, 0, 0}}, label, "b:trim")};
-    batch::JoinOptions o{kTol, {}, {0, edgeTol, edgeTol}};
-    const batch::Section s = batch::joinCurves(recs, o);
-    // Not joined but within kGapFactor (100) x the join distance: listed as a gap, with its length.
-    if (s.wires.size() == 2 && gap < 100 * (5 * kTol + 4 * edgeTol)) {
+    const batch::Section s = batch::joinCurves(recs, {kTol, {}, {0, edgeTol, edgeTol}});
+    // Not joined but within kGapFactor (100) x the first rule's distance: listed as a gap, with its length.
+    const double firstRule = 5 * kTol + (label[0] == 'b' ? 4 * edgeTol : 0);
+    if (s.wires.size() == 2 && gap < 100 * firstRule) {
       EXPECT_EQ(s.gaps.size(), 1u) << gap;
       if (!s.gaps.empty()) {
         EXPECT_NEAR(s.gaps[0].distance, gap, 1e-12);
@@ -149,18 +149,47 @@ TEST(SectionJoin, EndsJoinWithinTheRuleAndNoFarther) {
     } else {
       EXPECT_TRUE(s.gaps.empty()) << gap;
     }
-    return s.wires.size();
+    EXPECT_EQ(s.freeEnds, 2 * s.wires.size());  // the outer ends, and the two inner ones when not joined
+    EXPECT_EQ(s.joins, 2 - s.wires.size());
+    return s;
   };
-  // r = 2.5 tol each for ends not on a trim: joined up to 5 tol apart.
-  EXPECT_EQ(gapRun(4.9 * kTol, "interior", 0), 1u);
-  EXPECT_EQ(gapRun(5.1 * kTol, "interior", 0), 2u);
-  // On face B's trim, whose edges have tolerance 1e-4: 5 tol + 2 (1e-4 + 1e-4).
-  EXPECT_EQ(gapRun(5 * kTol + 3.9e-4, "b:trim", 1e-4), 1u);
-  EXPECT_EQ(gapRun(5 * kTol + 4.1e-4, "b:trim", 1e-4), 2u);
-  // Face A's edge tolerances do not widen an end on B's trim.
-  EXPECT_EQ(gapRun(1e-5, "a:trim", 0), 2u);
+  // First rule, r = 2.5 tol each for ends not on a trim: joined up to 5 tol apart; the second rule
+  // is for ends on trims only.
+  EXPECT_EQ(gapRun(4.9 * kTol, "interior", 0).wires.size(), 1u);
+  EXPECT_EQ(gapRun(5.1 * kTol, "interior", 0).wires.size(), 2u);
+  // On face B's trim, whose edges have tolerance 1e-4: first rule up to 5 tol + 2 (1e-4 + 1e-4)...
+  batch::Section s = gapRun(5 * kTol + 3.9e-4, "b:trim", 1e-4);
+  EXPECT_EQ(s.wires.size(), 1u);
+  EXPECT_EQ(s.looseJoins, 0u);
+  // ...and the second rule 100 tol beyond, no farther.
+  s = gapRun(5 * kTol + 4e-4 + 99 * kTol, "b:trim", 1e-4);
+  EXPECT_EQ(s.wires.size(), 1u);
+  EXPECT_EQ(s.looseJoins, 1u);
+  EXPECT_EQ(gapRun(5 * kTol + 4e-4 + 101 * kTol, "b:trim", 1e-4).wires.size(), 2u);
+  // On face A's trim: A's edge tolerances (none here) count, not B's.
+  EXPECT_EQ(gapRun(104 * kTol, "a:trim", 1e-4).wires.size(), 1u);
+  EXPECT_EQ(gapRun(106 * kTol, "a:trim", 1e-4).wires.size(), 2u);
   // A gap of 1 mm at tol 1e-6 is a gap in the part, not a near miss: not listed.
-  EXPECT_EQ(gapRun(1e-3, "interior", 0), 2u);
+  EXPECT_EQ(gapRun(1e-3, "interior", 0).wires.size(), 2u);
+}
+
+TEST(SectionJoin, LooseJoinsPairMutualNearestTrimEndsOnly) {
+  // Ends on trims at x = 1 (curve 0's end), 1 + 30 tol (curve 1's start), 1 + 70 tol (curve 2's
+  // start): 0 and 1 are each other's nearest and join; 2's nearest is 1, taken, so 2 stays free.
+  std::vector<batch::FacePairRecord> recs{recordOf(0, 1, {{0, 0, 0}, {1, 0, 0}}, "b:trim", "b:trim"),
+                                          recordOf(0, 2, {{1 + 30 * kTol, 0, 0}, {1 + 30 * kTol, 1, 0}}, "b:trim", "b:trim"),
+                                          recordOf(0, 3, {{1 + 70 * kTol, 0, 0}, {1 + 70 * kTol, -1, 0}}, "b:trim", "b:trim")};
+  const batch::Section s = batch::joinCurves(recs, {kTol, {}, {}});
+  EXPECT_EQ(s.looseJoins, 1u);
+  ASSERT_EQ(s.wires.size(), 2u);
+  std::size_t joined = 0;
+  for (const auto& w : s.wires)
+    if (w.pieces.size() == 2) {
+      ++joined;
+      EXPECT_EQ(std::min(recs[w.pieces[0].record].faceB, recs[w.pieces[1].record].faceB), 1);
+      EXPECT_EQ(std::max(recs[w.pieces[0].record].faceB, recs[w.pieces[1].record].faceB), 2);
+    }
+  EXPECT_EQ(joined, 1u);
 }
 
 TEST(SectionJoin, TwoHundredThousandPiecesJoinInLinearTime) {
@@ -222,43 +251,6 @@ const ScrewJob& screwJob() {
     return j;
   }();
   return job;
-}
-
-/// Connected components of a compound of edges by shared vertices: (component count, closed ones).
-std::pair<std::size_t, std::size_t> components(const TopoDS_Shape& s) {
-  TopTools_IndexedDataMapOfShapeListOfShape vToE;
-  TopExp::MapShapesAndAncestors(s, TopAbs_VERTEX, TopAbs_EDGE, vToE);
-  TopTools_IndexedMapOfShape edges;
-  TopExp::MapShapes(s, TopAbs_EDGE, edges);
-  std::vector<int> parent(static_cast<std::size_t>(edges.Extent()) + 1);
-  std::iota(parent.begin(), parent.end(), 0);
-  const auto find = [&](int x) {
-    while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
-    return x;
-  };
-  std::vector<char> open(parent.size(), 0);
-  std::vector<std::pair<int, int>> vertexDegree;  // (first edge, degree)
-  for (int v = 1; v <= vToE.Extent(); ++v) {
-    const TopTools_ListOfShape& es = vToE(v);
-    int first = -1, degree = 0;
-    for (const auto& e : es) {
-      const int i = edges.FindIndex(e);
-      ++degree;
-      if (first < 0) first = i;
-      else parent[static_cast<std::size_t>(find(i))] = find(first);
-    }
-    // a closed edge lists its vertex twice
-    vertexDegree.push_back({first, degree});
-  }
-  for (const auto& [e, d] : vertexDegree)
-    if (d != 2) open[static_cast<std::size_t>(e)] = 1;
-  std::map<int, bool> comp;  // root -> closed
-  for (int i = 1; i <= edges.Extent(); ++i) comp.emplace(find(i), true);
-  for (const auto& [e, d] : vertexDegree)
-    if (d != 2) comp[find(e)] = false;
-  std::size_t closed = 0;
-  for (const auto& [root, c] : comp) closed += c ? 1 : 0;
-  return {comp.size(), closed};
 }
 
 TEST(SectionJob, ScrewWiresAreTheConnectedPiecesOfOcctsSection) {

@@ -21,6 +21,7 @@ struct End {
   int side;           ///< 0: first vertex, 1: last vertex
   Point3 p;
   double radius;
+  bool onTrim;        ///< the curve leaves one of the faces here ("a:..." / "b:...")
 };
 
 struct UnionFind {
@@ -92,9 +93,10 @@ Section joinCurves(const std::vector<FacePairRecord>& records, const JoinOptions
     for (int side = 0; side < 2; ++side) {
       const std::string label = c.ends.size() == 2 ? c.ends[static_cast<std::size_t>(side)] : std::string();
       double e = 0;
-      if (label.rfind("a:", 0) == 0) e = edgeTol(o.edgeToleranceA, rec.faceA);
-      else if (label.rfind("b:", 0) == 0) e = edgeTol(o.edgeToleranceB, rec.faceB);
-      ends.push_back({i, side, side == 0 ? c.points.front() : c.points.back(), 2.5 * o.tolerance + 2 * e});
+      const bool onA = label.rfind("a:", 0) == 0, onB = label.rfind("b:", 0) == 0;
+      if (onA) e = edgeTol(o.edgeToleranceA, rec.faceA);
+      else if (onB) e = edgeTol(o.edgeToleranceB, rec.faceB);
+      ends.push_back({i, side, side == 0 ? c.points.front() : c.points.back(), 2.5 * o.tolerance + 2 * e, onA || onB});
     }
   }
 
@@ -119,6 +121,49 @@ Section joinCurves(const std::vector<FacePairRecord>& records, const JoinOptions
     }
   }
 
+  // Loose joins: an end on a trim that is alone in its group, and the nearest such end of another
+  // curve, when each is the other's nearest and they are within r_p + r_q + kLooseJoin tol.
+  std::vector<char> loose(ends.size(), 0);
+  {
+    std::vector<std::size_t> count(ends.size(), 0);
+    for (std::size_t k = 0; k < ends.size(); ++k) ++count[uf.find(k)];
+    std::vector<std::size_t> cand;
+    double lcell = 0;
+    for (std::size_t k = 0; k < ends.size(); ++k)
+      if (ends[k].onTrim && count[uf.find(k)] == 1) {
+        cand.push_back(k);
+        lcell = std::max(lcell, 2 * ends[k].radius + kLooseJoin * o.tolerance);
+      }
+    if (cand.size() > 1 && lcell > 0) {
+      std::unordered_map<CellKey, std::vector<std::size_t>, CellHash> grid;
+      for (std::size_t k : cand) grid[cellOf(ends[k].p, lcell)].push_back(k);
+      std::vector<std::size_t> nearest(ends.size(), SIZE_MAX);
+      for (std::size_t k : cand) {
+        const CellKey c = cellOf(ends[k].p, lcell);
+        double best = HUGE_VAL;
+        for (std::int64_t dx = -1; dx <= 1; ++dx)
+          for (std::int64_t dy = -1; dy <= 1; ++dy)
+            for (std::int64_t dz = -1; dz <= 1; ++dz) {
+              const auto it = grid.find({c.x + dx, c.y + dy, c.z + dz});
+              if (it == grid.end()) continue;
+              for (std::size_t m : it->second) {
+                if (ends[m].curve == ends[k].curve) continue;
+                const double d = dist3(ends[k].p, ends[m].p);
+                if (d <= ends[k].radius + ends[m].radius + kLooseJoin * o.tolerance && (d < best || (d == best && m < nearest[k])))
+                  best = d, nearest[k] = m;
+              }
+            }
+      }
+      for (std::size_t k : cand) {
+        const std::size_t m = nearest[k];
+        if (m != SIZE_MAX && m > k && nearest[m] == k) {
+          uf.unite(k, m);
+          loose[k] = loose[m] = 1;
+        }
+      }
+    }
+  }
+
   // Nodes: one per group, numbered in the order of their first end.
   std::vector<long> nodeOfRoot(ends.size(), -1);
   std::vector<long> nodeOfEnd(ends.size(), -1);
@@ -140,7 +185,11 @@ Section joinCurves(const std::vector<FacePairRecord>& records, const JoinOptions
     for (std::size_t k : endsOfNode[n])
       for (std::size_t d = 0; d < 3; ++d) m[d] += ends[k].p[d] / static_cast<double>(node.ends);
     node.point = m;
-    for (std::size_t k : endsOfNode[n]) node.spread = std::max(node.spread, dist3(m, ends[k].p));
+    for (std::size_t k : endsOfNode[n]) {
+      node.spread = std::max(node.spread, dist3(m, ends[k].p));
+      node.loose = node.loose || loose[k];
+    }
+    if (node.loose) ++s.looseJoins;
   }
 
   // End index of (curve, side): ends are pushed two per open curve, in curve order.
@@ -306,6 +355,10 @@ nlohmann::json toJson(const Section& s, const std::vector<FacePairRecord>& recor
   for (const auto& w : s.wires) closed += w.closed ? 1 : 0;
   j["closed"] = closed;
   j["joins"] = s.joins;
+  nlohmann::json looseJoins = nlohmann::json::array();
+  for (const SectionNode& n : s.nodes)
+    if (n.loose) looseJoins.push_back({{"point", n.point}, {"distance", 2 * n.spread}});
+  j["loose_joins"] = std::move(looseJoins);  // two trim ends joined by the second rule (header)
   j["free_ends"] = s.freeEnds;
   nlohmann::json junctions = nlohmann::json::array();
   std::vector<long> junctionId(s.nodes.size(), -1);

@@ -13,8 +13,16 @@
 // The piece in the neighbouring face pair ends within the same distance of the same edge, on the
 // same intersection curve, so where the curve crosses the edge at an angle of 30 degrees or more
 // the two ends are at most 2 (1.1 tol + e) / sin 30 = 4.4 tol + 4 e apart, which the rule accepts
-// (5 tol + 2 (e_p + e_q)). Crossings at smaller angles can leave a gap larger than that: those ends
-// stay free ends of two wires (counted in the summary), never joined to a wrong partner.
+// (5 tol + 2 (e_p + e_q)). Crossings at smaller angles can leave a larger gap (generated parts
+// against moved copies show 8-15 tol, also at 40-70 degrees: the faces' pcurves are not within
+// their stated edge tolerance of each other everywhere), hence a second rule, for ends that are
+// left alone by the first: an end on a trim (a:... / b:...) and the nearest other such end of
+// another curve are joined when each is the other's nearest and |p - q| <= r_p + r_q + 100 tol.
+// A section curve cannot end on the trim of a face of a closed solid (it goes on in the
+// neighbouring face), so such an end has a partner; being mutual nearest keeps the pairing
+// unambiguous, and 100 tol takes crossings down to about 1.5 degrees. Ends left free after both
+// rules stay free ends (counted; the nearest within kGapFactor x the first rule's distance listed
+// as a gap), never joined to a wrong partner by a wider radius.
 // Ends are grouped by single linkage over a uniform grid (cell = the largest 2 r), so the join is
 // O(n) for n ends, not O(n^2). A group of exactly two ends is a join; a group of one end is a free
 // end of a wire; a group of three or more is a junction (a branch point, or a model vertex where
@@ -47,6 +55,7 @@ struct SectionNode {
   std::size_t ends = 0;      ///< curve ends grouped there
   std::size_t degree = 0;    ///< of those, the ends of curves that are not slivers (1: a free end, 2: a join, >= 3: a junction)
   double spread = 0;         ///< largest distance of one of those ends from `point`
+  bool loose = false;        ///< joined by the second rule (two ends on trims, mutual nearest)
 };
 
 struct SectionWire {
@@ -64,11 +73,14 @@ struct SectionGap {
   double distance = 0;
 };
 inline constexpr double kGapFactor = 100;
+/// The second rule's slack, in units of the tolerance (see the header).
+inline constexpr double kLooseJoin = 100;
 
 struct Section {
   std::vector<SectionWire> wires;
   std::vector<SectionNode> nodes;  ///< every group of ends (joins, free ends, junctions)
   std::size_t joins = 0, freeEnds = 0, junctions = 0;
+  std::size_t looseJoins = 0;      ///< of the joins, those made by the second rule
   std::vector<SectionGap> gaps;    ///< each free end with its nearest such free end, once per pair
 };
 
