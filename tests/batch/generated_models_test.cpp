@@ -190,9 +190,17 @@ ModelOutcome runModel(unsigned seed) {
     ends.push_back({g.c->Value(g.l).X(), g.c->Value(g.l).Y(), g.c->Value(g.l).Z()});
     BRepAdaptor_Curve ac(e);
     GCPnts_QuasiUniformDeflection s(ac, 1e-4 * part.size);
-    if (onFaces)  // (an edge of both parts, where faces touch along an existing edge, has no face pair)
+    if (onFaces) {  // (an edge of both parts, where faces touch along an existing edge, has no face pair)
       for (int k = 1; k <= s.NbPoints(); ++k)
         sectionPoints.push_back({{s.Value(k).X(), s.Value(k).Y(), s.Value(k).Z()}, TopoDS::Face(fa), TopoDS::Face(fb)});
+      // and evenly in the parameter: a deflection sampling of a straight edge is its two ends only,
+      // which lie near the ends of ours even when ours lacks the edge (seed 8, 12 seeds: a 1.1 mm
+      // plane x plane edge whose face pair has no curve).
+      for (int k = 1; k < 16; ++k) {
+        const gp_Pnt q = ac.Value(ac.FirstParameter() + (ac.LastParameter() - ac.FirstParameter()) * k / 16);
+        sectionPoints.push_back({{q.X(), q.Y(), q.Z()}, TopoDS::Face(fa), TopoDS::Face(fb)});
+      }
+    }
   }
   for (const auto& c : curves)
     if (!c.closed && !c.points.empty()) {
