@@ -19,17 +19,23 @@
 
 #include <BRepAdaptor_Curve.hxx>
 #include <BRepAlgoAPI_Section.hxx>
+#include <BRepBuilderAPI_MakeFace.hxx>
+#include <BRepBuilderAPI_MakePolygon.hxx>
+#include <BRepGProp.hxx>
 #include <BRepBuilderAPI_Transform.hxx>
 #include <BRepTools.hxx>
 #include <BRep_Builder.hxx>
 #include <BRep_Tool.hxx>
 #include <Extrema_LocateExtPC.hxx>
 #include <GeomAPI_ProjectPointOnCurve.hxx>
+#include <GProp_GProps.hxx>
 #include <GeomAdaptor_Curve.hxx>
 #include <Geom2d_Curve.hxx>
 #include <STEPControl_Reader.hxx>
 #include <TopExp.hxx>
 #include <TopoDS_Iterator.hxx>
+#include <gp_Ax3.hxx>
+#include <gp_Pln.hxx>
 
 #include "batch_support.hpp"
 #include "section_support.hpp"
@@ -474,6 +480,47 @@ TEST(SectionJob, SubdivisionPtexPiecesAreOneClosedWire) {
   const auto [count, closed] = components(s);
   EXPECT_EQ(count, 1u);
   EXPECT_EQ(closed, 1u);
+}
+
+// A square plate (100 mm) with two holes that leave a 0.2 mm strip at x = 37.3 between them, cut by
+// a tilted plane: the line crosses the strip between two of the engine's vertices (a straight
+// line's chords are about a millimetre long), both outside the trims. The strip's piece must be
+// kept (it was dropped: the clipping looked at vertices only): as many curves as OCCT's Section has
+// connected pieces, and the same length.
+TEST(SectionJob, AStripNarrowerThanAChordIsKept) {
+  const auto rect = [](double x0, double y0, double x1, double y1) {
+    return BRepBuilderAPI_MakePolygon(gp_Pnt(x0, y0, 0), gp_Pnt(x1, y0, 0), gp_Pnt(x1, y1, 0), gp_Pnt(x0, y1, 0), true).Wire();
+  };
+  BRepBuilderAPI_MakeFace plate(gp_Pln(), rect(0, 0, 100, 100));
+  const double x = 37.3, w = 0.2;
+  for (const TopoDS_Wire& hole : {rect(1, 1, x - w / 2, 99), rect(x + w / 2, 1, 99, 99)}) plate.Add(TopoDS::Wire(hole.Reversed()));
+  const TopoDS_Face A = plate.Face();
+  const TopoDS_Face B = BRepBuilderAPI_MakeFace(gp_Pln(gp_Ax3(gp_Pnt(0, 37.3, 0), gp_Dir(0.05, 1, 0.3))), -300, 300, -300, 300).Face();
+  const std::string pa = scratch("strip_plate.step").string(), pb = scratch("strip_plane.step").string();
+  for (const auto& [shape, path] : {std::pair{TopoDS_Shape(A), pa}, std::pair{TopoDS_Shape(B), pb}}) {
+    STEPControl_Writer wr;
+    wr.Transfer(shape, STEPControl_AsIs);
+    ASSERT_EQ(wr.Write(path.c_str()), IFSelect_RetDone);
+  }
+  const std::string out = scratch("strip.jsonl").string();
+  const CliRun r = runCli("batch " + pa + " " + pb + " --progress none -o " + out, "strip");
+  ASSERT_EQ(r.status, 0) << r.err;
+  double ours = 0;
+  std::size_t curves = 0;
+  for (const auto& rj : batch::readRecords(out)) {
+    for (const auto& c : batch::recordFromJson(rj).curves) {
+      ours += polylineLength(c);
+      ++curves;
+    }
+  }
+  BRepAlgoAPI_Section sec(A, B);
+  sec.Build();
+  ASSERT_TRUE(sec.IsDone());
+  GProp_GProps g;
+  BRepGProp::LinearProperties(sec.Shape(), g);
+  EXPECT_NEAR(ours, g.Mass(), 10 * kTol);  // each end may lie up to 1.1 tol past its trim (the band); without the strip: 0.2 short
+  EXPECT_EQ(curves, components(sec.Shape()).first);
+  EXPECT_EQ(curves, 3u);  // 1 mm at each side of the plate and the strip's 0.2 mm
 }
 
 TEST(SectionJob, UnwritableOutputIsOneClearErrorBeforeTheJob) {

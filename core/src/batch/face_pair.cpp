@@ -4,11 +4,20 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <optional>
 #include <stdexcept>
 
+#include <BRep_Tool.hxx>
+#include <GCPnts_QuasiUniformDeflection.hxx>
+#include <Geom2dAdaptor_Curve.hxx>
+#include <Geom_Surface.hxx>
+#include <Standard_Failure.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopoDS.hxx>
 #include <nlohmann/json.hpp>
 
 #include "zonotrace/batch/batch.hpp"
+#include "zonotrace/model/occt_access.hpp"
 #include "zonotrace/stitch/stitch.hpp"
 
 namespace zonotrace::batch {
@@ -95,15 +104,166 @@ struct Clipper {
     return engineLabel.empty() ? "interior" : engineLabel;
   }
 
-  void clip(const IntersectionCurve& in, std::vector<IntersectionCurve>& out) const {
+  struct Box2 {
+    double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
+    bool meets(const Box2& o) const { return x0 <= o.x1 && o.x0 <= x1 && y0 <= o.y1 && o.y0 <= y1; }
+    void add(const Box2& o) { x0 = std::min(x0, o.x0), x1 = std::max(x1, o.x1), y0 = std::min(y0, o.y0), y1 = std::max(y1, o.y1); }
+  };
+  /// A run of a trim pcurve's polygon (deflection 1e-6 of the face's parameter extent) and its box.
+  struct TrimArc {
+    std::vector<gp_Pnt2d> pts;
+    Box2 box;
+  };
+  /// A face's trim pcurves as polygons in runs with their boxes, for crossings of a chord (built on
+  /// first use: only face pairs with a chord outside both ends need them).
+  struct FaceTrims {
+    bool built = false;
+    std::vector<TrimArc> arcs;
+    Box2 all;               ///< of every arc
+    double pu = 0, pv = 0;  ///< periods (0: not periodic)
+  };
+  mutable FaceTrims trimsA, trimsB;
+
+  static void buildTrims(FaceTrims& t, const model::Model& m, int face) {
+    t.built = true;
+    if (m.kind() != "step" || !m.faces()[static_cast<std::size_t>(face)].trimmed) return;
+    const TopoDS_Face& F = model::occtFace(m, face);
+    const Handle(Geom_Surface) S = BRep_Tool::Surface(F);
+    t.pu = S->IsUPeriodic() ? S->UPeriod() : 0.0;
+    t.pv = S->IsVPeriodic() ? S->VPeriod() : 0.0;
+    const ParamBox& fb = m.faces()[static_cast<std::size_t>(face)].bounds;
+    const double deflection = 1e-6 * std::max(1e-300, std::hypot(fb.u1 - fb.u0, fb.v1 - fb.v0));
+    for (TopExp_Explorer ex(F, TopAbs_EDGE); ex.More(); ex.Next()) {
+      double f = 0, l = 0;
+      const Handle(Geom2d_Curve) c = BRep_Tool::CurveOnSurface(TopoDS::Edge(ex.Current()), F, f, l);
+      if (c.IsNull() || !(l > f)) continue;
+      const Geom2dAdaptor_Curve ac(c, f, l);
+      GCPnts_QuasiUniformDeflection poly(ac, deflection);
+      if (!poly.IsDone() || poly.NbPoints() < 2) continue;
+      constexpr int kRun = 16;  // segments per box: few chords near a trim tested segment by segment
+      for (int i = 1; i < poly.NbPoints(); i += kRun) {
+        TrimArc a;
+        for (int k = i; k <= std::min(i + kRun, poly.NbPoints()); ++k) {
+          const gp_Pnt q3 = poly.Value(k);  // the 2D adaptor's points, z = 0
+          const gp_Pnt2d q(q3.X(), q3.Y());
+          a.pts.push_back(q);
+          a.box.add({q.X(), q.X(), q.Y(), q.Y()});
+        }
+        t.all.add(a.box);
+        t.arcs.push_back(std::move(a));
+      }
+    }
+  }
+
+  /// Fractions in (0, 1) of the chord a -> b (face parameters) where it crosses one of the face's
+  /// trim pcurves (in every periodic representative of the chord).
+  static void crossings(const FaceTrims& t, const Point2& a, const Point2& b, std::vector<double>& out) {
+    const double dx = b[0] - a[0], dy = b[1] - a[1], l2 = dx * dx + dy * dy;
+    if (!(l2 > 0) || t.arcs.empty()) return;
+    const int iu = t.pu > 0 ? 1 : 0, iv = t.pv > 0 ? 1 : 0;
+    for (int i = -iu; i <= iu; ++i)
+      for (int j = -iv; j <= iv; ++j) {
+        const gp_Pnt2d A(a[0] + i * t.pu, a[1] + j * t.pv), B(b[0] + i * t.pu, b[1] + j * t.pv);
+        const double e = 1e-12 * (1 + std::abs(A.X()) + std::abs(A.Y()));
+        const Box2 sb{std::min(A.X(), B.X()) - e, std::max(A.X(), B.X()) + e, std::min(A.Y(), B.Y()) - e, std::max(A.Y(), B.Y()) + e};
+        if (!t.all.meets(sb)) continue;
+        for (const TrimArc& arc : t.arcs) {
+          if (!arc.box.meets(sb)) continue;
+          for (std::size_t k = 0; k + 1 < arc.pts.size(); ++k) {
+            // chord A + lam (B - A) against segment P + mu (Q - P)
+            const gp_Pnt2d& P = arc.pts[k];
+            const gp_Pnt2d& Q = arc.pts[k + 1];
+            const double ex = Q.X() - P.X(), ey = Q.Y() - P.Y();
+            const double den = dx * ey - dy * ex;
+            if (den == 0) continue;
+            const double wx = P.X() - A.X(), wy = P.Y() - A.Y();
+            const double lam = (wx * ey - wy * ex) / den, mu = (wx * dy - wy * dx) / den;
+            if (mu >= 0 && mu <= 1 && lam > 1e-9 && lam < 1 - 1e-9) out.push_back(lam);
+          }
+        }
+      }
+  }
+
+  /// The curve with a vertex added inside every stretch of a chord that lies inside both trims while
+  /// both its ends lie outside (a straight piece of a plane x plane line has chords of millimetres,
+  /// and a face narrower than a chord was dropped whole: seed 8 of the generated parts, 1.1 mm).
+  /// The stretches are found where the chord crosses the faces' trim pcurves; the clipping then
+  /// finds the crossings by bisection as for any other vertex inside.
+  /// Empty when nothing was added; `insOut`: per vertex of the result (or of `c`), inside both trims.
+  std::optional<IntersectionCurve> refine(const IntersectionCurve& c, std::vector<char>& insOut) const {
+    const std::size_t n = c.points.size();
+    std::vector<char> ins(n);
+    for (std::size_t k = 0; k < n; ++k) ins[k] = inside(c.uvA[k], c.stB[k]);
+    if (n < 2) {
+      insOut = std::move(ins);
+      return std::nullopt;
+    }
+    std::vector<char> rIns;
+    IntersectionCurve r;
+    r.closed = c.closed;
+    r.tangential = c.tangential;
+    r.ends = c.ends;
+    bool changed = false;
+    const std::size_t chords = c.closed ? n : n - 1;
+    std::vector<double> lam;
+    for (std::size_t k = 0; k < n; ++k) {
+      r.points.push_back(c.points[k]);
+      r.uvA.push_back(c.uvA[k]);
+      r.stB.push_back(c.stB[k]);
+      rIns.push_back(ins[k]);
+      const std::size_t j = (k + 1) % n;
+      if (k >= chords || ins[k] || ins[j]) continue;
+      try {
+        if (!trimsA.built) buildTrims(trimsA, A, fa);
+        if (!trimsB.built) buildTrims(trimsB, B, fb);
+        // A chord across a periodic face's seam jumps by a period in (u,v): its lerp is elsewhere.
+        const auto jumps = [](const FaceTrims& t, const Point2& p, const Point2& q) {
+          return (t.pu > 0 && std::abs(q[0] - p[0]) > 0.5 * t.pu) || (t.pv > 0 && std::abs(q[1] - p[1]) > 0.5 * t.pv);
+        };
+        if (jumps(trimsA, c.uvA[k], c.uvA[j]) || jumps(trimsB, c.stB[k], c.stB[j])) continue;
+        lam.clear();
+        crossings(trimsA, c.uvA[k], c.uvA[j], lam);
+        crossings(trimsB, c.stB[k], c.stB[j], lam);
+      } catch (const Standard_Failure&) {
+        lam.clear();  // no refinement of this chord: as before
+      }
+      if (lam.empty()) continue;
+      lam.push_back(0.0);
+      lam.push_back(1.0);
+      std::sort(lam.begin(), lam.end());
+      for (std::size_t q = 0; q + 1 < lam.size(); ++q) {
+        if (lam[q + 1] - lam[q] < 1e-12) continue;
+        const double mid = 0.5 * (lam[q] + lam[q + 1]);
+        const Point2 uv = lerp2(c.uvA[k], c.uvA[j], mid), st = lerp2(c.stB[k], c.stB[j], mid);
+        if (!inside(uv, st)) continue;
+        // Only a vertex that is one: on both faces within 10 tol (a chord's lerp in 3D and in the
+        // parameters is, on a straight or gently curved piece; anything else is left as before).
+        const Point3 p = lerp3(c.points[k], c.points[j], mid);
+        if (!(dist3(p, A.evaluateFace(fa, uv[0], uv[1])) <= 10 * tol && dist3(p, B.evaluateFace(fb, st[0], st[1])) <= 10 * tol)) continue;
+        r.points.push_back(p);
+        r.uvA.push_back(uv);
+        r.stB.push_back(st);
+        rIns.push_back(1);
+        changed = true;
+      }
+    }
+    if (!changed) {
+      insOut = std::move(ins);
+      return std::nullopt;
+    }
+    insOut = std::move(rIns);
+    return r;
+  }
+
+  void clip(const IntersectionCurve& original, std::vector<IntersectionCurve>& out) const {
+    std::vector<char> ins;
+    const std::optional<IntersectionCurve> refined = refine(original, ins);
+    const IntersectionCurve& in = refined ? *refined : original;
     const std::size_t n = in.points.size();
     if (n == 0) return;
-    std::vector<char> ins(n);
     std::size_t firstOut = n;
-    for (std::size_t k = 0; k < n; ++k) {
-      ins[k] = inside(in.uvA[k], in.stB[k]);
+    for (std::size_t k = 0; k < n; ++k)
       if (!ins[k] && firstOut == n) firstOut = k;
-    }
     if (firstOut == n) {  // entirely inside
       IntersectionCurve c = in;
       if (!c.closed && c.ends.size() == 2) {
@@ -187,7 +347,7 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
     // even share of what they left among the pairs run again, when that is at least twice its
     // first share: the pairs that needed little leave most of the face pair's limits unused.
     std::uint64_t workUsed = 0;
-    const Clipper clipper{A, B, c.faceA, c.faceB, tol};
+    const Clipper clipper{A, B, c.faceA, c.faceB, tol, {}, {}};
     struct Outcome {
       IntersectionResult r;
       bool ran = false;
