@@ -67,9 +67,10 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
       "pair incomplete or failed, or some face not converted (without --allow-partial); 1: bad input;\n"
       "130 / 143: stopped by SIGINT / SIGTERM (finished pairs and a summary written; --resume goes on).\n"
       "The summary's \"wires\": the curves joined across neighbouring face pairs (ends within\n"
-      "5 tol + 2 x the faces' edge tolerances meet; three or more ends at a point are a junction,\n"
-      "never joined through), each wire with its pieces and face pairs, and \"gaps\": free ends nearer\n"
-      "than 100 x their join distance, not joined (zonotrace/batch/section.hpp).");
+      "5 tol + 2 x the faces' edge tolerances meet, and ends on trims left alone that are each other's\n"
+      "nearest within 100 tol more; three or more ends at a point are a junction, never joined\n"
+      "through), each wire with its pieces and face pairs, and \"gaps\": free ends nearer than 100 x\n"
+      "their join distance, not joined (zonotrace/batch/section.hpp).");
   b->add_option("models", args->models, "A [B]: one model (all pairs of distinct faces) or two (A x B)")
       ->required()
       ->expected(1, 2);
