@@ -138,6 +138,33 @@ TEST(SectionJoin, ThreeCurvesMeetingAtAPointAreAJunctionNotAJoin) {
   EXPECT_EQ(pieces, 4u);
 }
 
+TEST(SectionJoin, LoopsThroughABranchPointAreWiresAtAJunctionAndSliversPassThrough) {
+  // A figure eight: two loops from the origin back to it (ends 0.3 tol apart).
+  std::vector<batch::FacePairRecord> eight;
+  for (double side : {-1.0, 1.0}) {
+    auto pts = arc(0, 2 * M_PI, 40);
+    for (auto& p : pts) p = {side * (1 - p[0]), p[1], 0};
+    pts.back()[2] = 0.3 * kTol;
+    eight.push_back(recordOf(0, side < 0 ? 1 : 2, std::move(pts), "branch", "branch"));
+  }
+  batch::Section s = batch::joinCurves(eight, {kTol, {}, {}});
+  EXPECT_EQ(s.junctions, 1u);
+  ASSERT_EQ(s.wires.size(), 2u);
+  for (const auto& w : s.wires) {
+    EXPECT_FALSE(w.closed);
+    EXPECT_EQ(w.pieces.size(), 1u);
+    EXPECT_EQ(w.start, w.end);
+    EXPECT_EQ(s.nodes[static_cast<std::size_t>(w.start)].degree, 4u);
+  }
+  // A sliver (1e-7 long) where two curves meet: one wire of three pieces through it.
+  std::vector<batch::FacePairRecord> chain{recordOf(0, 1, {{0, 0, 0}, {1, 0, 0}}), recordOf(0, 2, {{1, 0, 0}, {1 + 1e-7, 0, 0}}),
+                                           recordOf(0, 3, {{1 + 2e-7, 0, 0}, {2, 0, 0}})};
+  s = batch::joinCurves(chain, {kTol, {}, {}});
+  ASSERT_EQ(s.wires.size(), 1u);
+  EXPECT_EQ(s.wires[0].pieces.size(), 3u);
+  EXPECT_EQ(s.junctions, 0u);
+}
+
 TEST(SectionJoin, EndsJoinWithinTheRulesAndNoFarther) {
   // Two curves along x, the second starting `gap` after the first ends; B's faces 1 and 2 have
   // edges of tolerance `edgeTol`, A's none.

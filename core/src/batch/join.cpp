@@ -205,7 +205,12 @@ Section joinCurves(const std::vector<FacePairRecord>& records, const JoinOptions
   for (std::size_t i = 0; i < refs.size(); ++i) {
     if (firstEnd[i] == SIZE_MAX) continue;
     const long n0 = nodeOfEnd[firstEnd[i]], n1 = nodeOfEnd[firstEnd[i] + 1];
-    if (n0 == n1 && s.nodes[static_cast<std::size_t>(n0)].ends > 2) {
+    // Short: no longer than its two ends' join distances (a loop through the group, a circle
+    // traced from a branch point back to it, is a curve of that node twice, not a sliver).
+    const auto shortCurve = [&] {
+      return polyLength(curveOf(i).points, false) <= 2 * (ends[firstEnd[i]].radius + ends[firstEnd[i] + 1].radius);
+    };
+    if (n0 == n1 && s.nodes[static_cast<std::size_t>(n0)].ends > 2 && shortCurve()) {
       sliver[i] = 1;
       sliversAt[static_cast<std::size_t>(n0)].push_back(i);
     } else {

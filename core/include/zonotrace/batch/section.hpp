@@ -28,9 +28,10 @@
 // end of a wire; a group of three or more is a junction (a branch point, or a model vertex where
 // several face pairs' curves meet): the wires end there, none is joined through it arbitrarily.
 // A curve whose both ends fall in one group is a closed wire when the group has no other ends; a
-// short curve inside a group with others (shorter than the join distance: a sliver of a face
-// corner) is taken into the wire passing through when the group otherwise joins two ends, and is
-// a wire of its own otherwise. Curves the engine closed are closed wires of one piece.
+// short curve inside a group with others (no longer than twice its ends' join distances: a sliver
+// of a face corner) is taken into the wire passing through when the group otherwise joins two
+// ends, and is a wire of its own otherwise; a longer one (a loop through a branch point) counts
+// twice at its group, which is then a junction, and is a wire from that junction back to it. Curves the engine closed are closed wires of one piece.
 #include <cstddef>
 #include <optional>
 #include <string>
