@@ -235,7 +235,9 @@ struct Clipper {
         if (lam[q + 1] - lam[q] < 1e-12) continue;
         const double mid = 0.5 * (lam[q] + lam[q + 1]);
         const Point2 uv = lerp2(c.uvA[k], c.uvA[j], mid), st = lerp2(c.stB[k], c.stB[j], mid);
-        if (!inside(uv, st)) continue;
+        // Strictly inside both (not in a trim's band: a curve running along a trim, a shared edge in
+        // a one-model check, crosses the trim polygons again and again and is not to be cut up).
+        if (ca(uv) != model::TrimClass::Inside || cb(st) != model::TrimClass::Inside) continue;
         // Only a vertex that is one: on both faces within 10 tol (a chord's lerp in 3D and in the
         // parameters is, on a straight or gently curved piece; anything else is left as before).
         const Point3 p = lerp3(c.points[k], c.points[j], mid);
