@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <map>
 #include <numeric>
 #include <random>
@@ -559,6 +560,12 @@ TEST(SectionJob, UnwritableOutputIsOneClearErrorBeforeTheJob) {
     EXPECT_NE(r.err.find("zonotrace batch: error: " + bad + ": cannot open for writing"), std::string::npos) << r.err;
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
   }
+  // A job that fails after the check (a model that does not exist) leaves no empty section file.
+  const std::string out = scratch("never_written.step").string();
+  std::filesystem::remove(out);
+  const CliRun r = runCli("batch /nonexistent_zt_dir/model.step -o " + out, "no_model");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace

@@ -141,8 +141,15 @@ int runJob(const JobOptions& o, std::ostream& err) {
   if (isSectionPath(o.output)) {
     sectionPath = o.output;
     jsonlPath = o.output + ".jsonl";
-    std::ofstream probe(sectionPath, std::ios::out | std::ios::app);  // fail now, not after the job
-    if (!probe) return fail(sectionPath + ": cannot open for writing");
+    // Fail now, not after the job; a file made only to find out is removed again (a stopped or
+    // failed job leaves no empty section file behind).
+    std::error_code ec;
+    const bool existed = std::filesystem::exists(sectionPath, ec);
+    {
+      std::ofstream probe(sectionPath, std::ios::out | std::ios::app);
+      if (!probe) return fail(sectionPath + ": cannot open for writing");
+    }
+    if (!existed) std::filesystem::remove(sectionPath, ec);
   }
   {
     std::string ext = std::filesystem::path(o.output).extension().string();
