@@ -13,16 +13,18 @@
 // The piece in the neighbouring face pair ends within the same distance of the same edge, on the
 // same intersection curve, so where the curve crosses the edge at an angle of 30 degrees or more
 // the two ends are at most 2 (1.1 tol + e) / sin 30 = 4.4 tol + 4 e apart, which the rule accepts
-// (5 tol + 2 (e_p + e_q)). Crossings at smaller angles can leave a larger gap (generated parts
-// against moved copies show 8-15 tol, also at 40-70 degrees: the faces' pcurves are not within
-// their stated edge tolerance of each other everywhere), hence a second rule, for ends that are
-// left alone by the first: an end on a trim (a:... / b:...) and the nearest other such end of
-// another curve are joined when each is the other's nearest and |p - q| <= r_p + r_q + 100 tol.
-// A section curve cannot end on the trim of a face of a closed solid (it goes on in the
-// neighbouring face), so such an end has a partner; being mutual nearest keeps the pairing
-// unambiguous, and 100 tol takes crossings down to about 1.5 degrees. Ends left free after both
-// rules stay free ends (counted; the nearest within kGapFactor x the first rule's distance listed
-// as a gap), never joined to a wrong partner by a wider radius.
+// (5 tol + 2 (e_p + e_q)). Crossings at smaller angles can leave a larger gap, and so, measured,
+// can others: generated parts against moved copies have neighbouring ends 8-15 tol apart, also at
+// 40-70 degrees (why is not established; pcurves farther from their edges than the stated
+// tolerance would do it). Hence a second rule, for ends the first leaves alone: an end on a trim
+// (a:... / b:...) and the nearest other such end of another curve are joined when each is the
+// other's nearest and |p - q| <= r_p + r_q + 100 tol. A section curve cannot end on the trim of a
+// face of a closed solid (it goes on in the neighbouring face), so such an end has a partner;
+// being mutual nearest keeps the pairing unambiguous, and 100 tol takes crossings down to about
+// 1.5 degrees. (On open shells and in one-model checks a curve can end on a trim; two such ends
+// within 100 tol of each other are then joined too: at 1e-6 in millimetres, 0.1 micrometre.)
+// Ends left free after both rules stay free ends (counted; the nearest within kGapFactor x the
+// first rule's distance listed as a gap), never joined to a wrong partner by a wider radius.
 // Ends are grouped by single linkage over a uniform grid (cell = the largest 2 r), so the join is
 // O(n) for n ends, not O(n^2). A group of exactly two ends is a join; a group of one end is a free
 // end of a wire; a group of three or more is a junction (a branch point, or a model vertex where
@@ -31,7 +33,8 @@
 // short curve inside a group with others (no longer than twice its ends' join distances: a sliver
 // of a face corner) is taken into the wire passing through when the group otherwise joins two
 // ends, and is a wire of its own otherwise; a longer one (a loop through a branch point) counts
-// twice at its group, which is then a junction, and is a wire from that junction back to it. Curves the engine closed are closed wires of one piece.
+// twice at its group, which is then a junction, and is a wire from that junction back to it.
+// Curves the engine closed are closed wires of one piece.
 #include <cstddef>
 #include <optional>
 #include <string>
