@@ -109,7 +109,9 @@ class _Progress:
 
 
 def _count_records(text: str) -> int:
-    return sum(1 for line in text.splitlines() if line.startswith('{"') and '"face_a"' in line)
+    # face-pair records; the summary names face pairs too (its "wires"), the header does not
+    return sum(1 for line in text.splitlines()
+               if line.startswith('{"') and not line.startswith(('{"summary"', '{"job"')) and '"face_a"' in line)
 
 
 def run(model_a: str, model_b: Optional[str] = None, *, output: str, workers: int = 2, address: Optional[str] = None,
