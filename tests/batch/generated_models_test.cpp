@@ -190,9 +190,17 @@ ModelOutcome runModel(unsigned seed) {
     ends.push_back({g.c->Value(g.l).X(), g.c->Value(g.l).Y(), g.c->Value(g.l).Z()});
     BRepAdaptor_Curve ac(e);
     GCPnts_QuasiUniformDeflection s(ac, 1e-4 * part.size);
-    if (onFaces)  // (an edge of both parts, where faces touch along an existing edge, has no face pair)
+    if (onFaces) {  // (an edge of both parts, where faces touch along an existing edge, has no face pair)
       for (int k = 1; k <= s.NbPoints(); ++k)
         sectionPoints.push_back({{s.Value(k).X(), s.Value(k).Y(), s.Value(k).Z()}, TopoDS::Face(fa), TopoDS::Face(fb)});
+      // and evenly in the parameter: a deflection sampling of a straight edge is its two ends only,
+      // which lie near the ends of ours even when ours lacks the edge (seed 8, 12 seeds: a 1.1 mm
+      // plane x plane edge whose face pair has no curve).
+      for (int k = 1; k < 16; ++k) {
+        const gp_Pnt q = ac.Value(ac.FirstParameter() + (ac.LastParameter() - ac.FirstParameter()) * k / 16);
+        sectionPoints.push_back({{q.X(), q.Y(), q.Z()}, TopoDS::Face(fa), TopoDS::Face(fb)});
+      }
+    }
   }
   for (const auto& c : curves)
     if (!c.closed && !c.points.empty()) {
@@ -261,6 +269,12 @@ ModelOutcome runModel(unsigned seed) {
     EXPECT_EQ(out.missed, 0u) << "the Section has curve points that ours misses";
   }
   EXPECT_LT(out.worstEnd, kEndRadius);
+  // The joined wires against the Section's connected pieces (printed, not asserted: the Section
+  // can split a curve at a tangency or miss one, and then its pieces differ from ours).
+  const auto [secPieces, secClosed] = components(sec.Shape());
+  std::cout << "seed " << seed << ": wires " << sum["wires"]["count"] << " (" << sum["wires"]["closed"] << " closed, "
+            << sum["wires"]["junctions"].size() << " junctions, " << sum["wires"]["free_ends"] << " free ends) vs the Section's "
+            << secPieces << " connected pieces (" << secClosed << " closed)\n";
   std::cout << "seed " << seed << " [" << what << ", " << part.size << " mm]: " << sum["faces_a"] << " faces, "
             << out.pairs << " face pairs (" << out.incomplete << " incomplete), " << out.curves << " curves; ours "
             << out.ourSeconds << " s (slowest pair " << out.maxPairSeconds << " s) vs Section " << out.sectionSeconds

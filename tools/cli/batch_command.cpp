@@ -65,14 +65,21 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
       "Models: STEP (.step/.stp) or Catmull-Clark control meshes (.obj/.off). Output: JSON Lines,\n"
       "one record per candidate face pair, then a summary. Exit 0: every pair complete; 2: some\n"
       "pair incomplete or failed, or some face not converted (without --allow-partial); 1: bad input;\n"
-      "130 / 143: stopped by SIGINT / SIGTERM (finished pairs and a summary written; --resume goes on).");
+      "130 / 143: stopped by SIGINT / SIGTERM (finished pairs and a summary written; --resume goes on).\n"
+      "The summary's \"wires\": the curves joined across neighbouring face pairs (ends within\n"
+      "5 tol + 2 x the faces' edge tolerances meet, and ends on trims left alone that are each other's\n"
+      "nearest within 100 tol more; three or more ends at a point are a junction, never joined\n"
+      "through), each wire with its pieces and face pairs, and \"gaps\": free ends nearer than 100 x\n"
+      "their join distance, not joined (zonotrace/batch/section.hpp).");
   b->add_option("models", args->models, "A [B]: one model (all pairs of distinct faces) or two (A x B)")
       ->required()
       ->expected(1, 2);
   b->add_option("-o,--output", args->output,
                 "output file OUT.jsonl (default: stdout); OUT.vtm / OUT.glb / OUT.gltf: the records go to "
                 "OUT.<ext>.jsonl and OUT gets the faces tessellated and the curves per face pair (OUT.vtp: "
-                "the curves only)");
+                "the curves only); OUT.step / OUT.stp / OUT.brep: the records go to OUT.<ext>.jsonl and OUT "
+                "gets the section: the curves joined across faces into wires, one B-spline edge per face "
+                "pair's piece (pcurves on the faces in .brep). The summary lists the wires either way");
   b->add_option("--tolerance", args->tolerance, "absolute 3D tolerance")->check(CLI::PositiveNumber);
   b->add_option("--threads", args->threads, "worker threads (0: all cores); the output does not depend on it")
       ->check(CLI::NonNegativeNumber);
