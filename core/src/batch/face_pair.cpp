@@ -238,10 +238,10 @@ struct Clipper {
         // Strictly inside both (not in a trim's band: a curve running along a trim, a shared edge in
         // a one-model check, crosses the trim polygons again and again and is not to be cut up).
         if (ca(uv) != model::TrimClass::Inside || cb(st) != model::TrimClass::Inside) continue;
-        // Only a vertex that is one: on both faces within 10 tol (a chord's lerp in 3D and in the
+        // Only a vertex that is one: on both faces within tol (a chord's lerp in 3D and in the
         // parameters is, on a straight or gently curved piece; anything else is left as before).
         const Point3 p = lerp3(c.points[k], c.points[j], mid);
-        if (!(dist3(p, A.evaluateFace(fa, uv[0], uv[1])) <= 10 * tol && dist3(p, B.evaluateFace(fb, st[0], st[1])) <= 10 * tol)) continue;
+        if (!(dist3(p, A.evaluateFace(fa, uv[0], uv[1])) <= tol && dist3(p, B.evaluateFace(fb, st[0], st[1])) <= tol)) continue;
         r.points.push_back(p);
         r.uvA.push_back(uv);
         r.stB.push_back(st);
