@@ -100,14 +100,11 @@ constexpr double kNoTube = 1e300;
 // Refinement near a tangential curve goes on while the tube ratio falls by this factor per level.
 constexpr double kTubeShrink = 1.5;
 // ... or while the second-order band's half-width falls by this factor per level (it falls as
-// the pieces' size^1.5, i.e. 8× per level of quarter-size children, where the band can close)
-// and the size it needs is at most kBandReach times smaller than the pair's (so at most three
-// more levels: a band that would need leaves of a hundredth of this pair's size along a whole
-// curve is reported as a zone now rather than spending the budget),
+// the pieces' size^1.5, i.e. 8× per level of quarter-size children, where the band can close;
+// a band that stops narrowing is a higher-order tangency or rounding, reported as a zone), or
+// while no band can be proven, the spread of the curvature's enclosure by the same factor ...
 constexpr double kBandShrink = 2;
-constexpr double kBandReach = 1e9;
-// ... or, while no band can be proven (the pair too large for the curvature across the curve to
-// dominate its enclosure), for this many levels.
+// ... or, while no band can be proven and that spread does not fall, for this many levels.
 constexpr int kBandFailLevels = 2;
 // Sub-ranges along the curve a band may be cut into to be checked against the output's chords.
 constexpr int kMaxBandPieces = 128;
@@ -890,8 +887,6 @@ class Tracer {
       return L.bandFails <= kBandFailLevels;
     }
     L.bandFails = 0;
-    const double need = std::pow(L.band / ((1 - 2 * kRedundant) * opt.tolerance), 2.0 / 3.0);
-    if (need > kBandReach) return false;
     return L.parentBand == kNoTube || !std::isfinite(L.parentBand) || L.band * kBandShrink <= L.parentBand;
   }
 
