@@ -276,7 +276,7 @@ std::string summary(const zt::IntersectionResult& r) {
 // complete and wrong, and fewer than `maxIncompletePct` % incomplete within the default budget
 // (watchdog cancellations, which the machine's load decides, counted apart).
 void runProperty(const std::vector<Family>& famList, const char* countVar, const char* defaultCount,
-                 double maxIncompletePct) {
+                 double maxIncompletePct, const std::vector<std::pair<Family, std::uint64_t>>* fixedJobs = nullptr) {
   const std::uint64_t base = std::stoull(env("ZT_PROPERTY_SEED", "1"));
   const int count = std::stoi(env(countVar, defaultCount));
   const std::uint64_t defaultBudget = zt::IntersectOptions{}.workBudget;
@@ -295,6 +295,8 @@ void runProperty(const std::vector<Family>& famList, const char* countVar, const
     const auto fam = zts::familyFromName(only.substr(0, colon));
     ASSERT_TRUE(fam.has_value()) << "unknown family " << only.substr(0, colon);
     jobs.push_back({*fam, std::stoull(only.substr(colon + 1))});
+  } else if (fixedJobs != nullptr) {
+    jobs.assign(fixedJobs->begin(), fixedJobs->begin() + std::min<std::ptrdiff_t>(count, std::ssize(*fixedJobs)));
   } else {
     const int nf = static_cast<int>(famList.size());
     for (int fi = 0; fi < nf; ++fi) {
@@ -460,6 +462,20 @@ TEST(CertificateProperty, CompleteResultsAreRight) {
 TEST(CertificateProperty, TangentialCompleteResultsAreRight) {
   if (!env("ZT_PROPERTY_ONLY").empty()) return;  // a single pair runs in the test above
   runProperty({zts::kTangentFamilies.begin(), zts::kTangentFamilies.end()}, "ZT_PROPERTY_TANGENT_COUNT", "9", 25.0);
+}
+
+// Touching pairs that each needed one of the band's mechanisms to end complete (measured when
+// they were added; fastest first): the b range bounded by the x box (a curve leaving through the
+// domain's edge: tangent-line 7, 8), stalled pieces dropped after a re-check without them
+// (tangent-loop 15), parts with their own band and translated nets (tangent-circle 3, 1). Each
+// must be complete and right. ZT_PROPERTY_REGRESSION_COUNT: the first N only (the sanitizer build).
+TEST(CertificateProperty, TangentialRegressionPairsAreCompleteAndRight) {
+  if (!env("ZT_PROPERTY_ONLY").empty()) return;  // a single pair runs in the first test
+  const std::vector<std::pair<Family, std::uint64_t>> pairs = {
+      {Family::TangentLine, 7}, {Family::TangentLine, 8}, {Family::TangentLineLoop, 15},
+      {Family::TangentCircle, 3}, {Family::TangentCircle, 1}};
+  runProperty({zts::kTangentFamilies.begin(), zts::kTangentFamilies.end()}, "ZT_PROPERTY_REGRESSION_COUNT", "5", 1e-9,
+              &pairs);
 }
 
 }  // namespace
