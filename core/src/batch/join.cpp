@@ -59,6 +59,30 @@ CellKey cellOf(const Point3& p, double size) {
   return CellKey{q(p[0]), q(p[1]), q(p[2])};
 }
 
+/// Points in grid cells of side `cell`: forEachNear(p, f) calls f(index) for every point in p's
+/// cell and its 26 neighbours, so every point within `cell` of p is visited (cells in dx, dy, dz
+/// order, points in insertion order: deterministic).
+class PointGrid {
+ public:
+  explicit PointGrid(double cell) : cell_(cell) {}
+  void add(const Point3& p, std::size_t index) { cells_[cellOf(p, cell_)].push_back(index); }
+  template <class F>
+  void forEachNear(const Point3& p, F&& f) const {
+    const CellKey c = cellOf(p, cell_);
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy)
+        for (std::int64_t dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find({c.x + dx, c.y + dy, c.z + dz});
+          if (it == cells_.end()) continue;
+          for (std::size_t m : it->second) f(m);
+        }
+  }
+
+ private:
+  double cell_;
+  std::unordered_map<CellKey, std::vector<std::size_t>, CellHash> cells_;
+};
+
 double edgeTol(const std::vector<double>& v, int face) {
   return face >= 0 && static_cast<std::size_t>(face) < v.size() ? v[static_cast<std::size_t>(face)] : 0.0;
 }
@@ -105,20 +129,12 @@ Section joinCurves(const std::vector<FacePairRecord>& records, const JoinOptions
   double cell = 0;
   for (const End& e : ends) cell = std::max(cell, 2 * e.radius);
   if (cell > 0 && !ends.empty()) {
-    std::unordered_map<CellKey, std::vector<std::size_t>, CellHash> grid;
-    const auto keyOf = [&](const Point3& p) { return cellOf(p, cell); };
-    for (std::size_t k = 0; k < ends.size(); ++k) grid[keyOf(ends[k].p)].push_back(k);
-    for (std::size_t k = 0; k < ends.size(); ++k) {
-      const CellKey c = keyOf(ends[k].p);
-      for (std::int64_t dx = -1; dx <= 1; ++dx)
-        for (std::int64_t dy = -1; dy <= 1; ++dy)
-          for (std::int64_t dz = -1; dz <= 1; ++dz) {
-            const auto it = grid.find({c.x + dx, c.y + dy, c.z + dz});
-            if (it == grid.end()) continue;
-            for (std::size_t m : it->second)
-              if (m > k && dist3(ends[k].p, ends[m].p) <= ends[k].radius + ends[m].radius) uf.unite(k, m);
-          }
-    }
+    PointGrid grid(cell);
+    for (std::size_t k = 0; k < ends.size(); ++k) grid.add(ends[k].p, k);
+    for (std::size_t k = 0; k < ends.size(); ++k)
+      grid.forEachNear(ends[k].p, [&](std::size_t m) {
+        if (m > k && dist3(ends[k].p, ends[m].p) <= ends[k].radius + ends[m].radius) uf.unite(k, m);
+      });
   }
 
   // Loose joins: an end on a trim that is alone in its group, and the nearest such end of another
@@ -135,24 +151,17 @@ Section joinCurves(const std::vector<FacePairRecord>& records, const JoinOptions
         lcell = std::max(lcell, 2 * ends[k].radius + kLooseJoin * o.tolerance);
       }
     if (cand.size() > 1 && lcell > 0) {
-      std::unordered_map<CellKey, std::vector<std::size_t>, CellHash> grid;
-      for (std::size_t k : cand) grid[cellOf(ends[k].p, lcell)].push_back(k);
+      PointGrid grid(lcell);
+      for (std::size_t k : cand) grid.add(ends[k].p, k);
       std::vector<std::size_t> nearest(ends.size(), SIZE_MAX);
       for (std::size_t k : cand) {
-        const CellKey c = cellOf(ends[k].p, lcell);
         double best = HUGE_VAL;
-        for (std::int64_t dx = -1; dx <= 1; ++dx)
-          for (std::int64_t dy = -1; dy <= 1; ++dy)
-            for (std::int64_t dz = -1; dz <= 1; ++dz) {
-              const auto it = grid.find({c.x + dx, c.y + dy, c.z + dz});
-              if (it == grid.end()) continue;
-              for (std::size_t m : it->second) {
-                if (ends[m].curve == ends[k].curve) continue;
-                const double d = dist3(ends[k].p, ends[m].p);
-                if (d <= ends[k].radius + ends[m].radius + kLooseJoin * o.tolerance && (d < best || (d == best && m < nearest[k])))
-                  best = d, nearest[k] = m;
-              }
-            }
+        grid.forEachNear(ends[k].p, [&](std::size_t m) {
+          if (ends[m].curve == ends[k].curve) return;
+          const double d = dist3(ends[k].p, ends[m].p);
+          if (d <= ends[k].radius + ends[m].radius + kLooseJoin * o.tolerance && (d < best || (d == best && m < nearest[k])))
+            best = d, nearest[k] = m;
+        });
       }
       for (std::size_t k : cand) {
         const std::size_t m = nearest[k];
@@ -236,24 +245,16 @@ Section joinCurves(const std::vector<FacePairRecord>& records, const JoinOptions
     double gcell = 0;
     for (std::size_t n : free) gcell = std::max(gcell, 2 * kGapFactor * radius[n]);
     if (gcell > 0 && free.size() > 1) {
-      const auto keyOf = [&](const Point3& p) { return cellOf(p, gcell); };
-      std::unordered_map<CellKey, std::vector<std::size_t>, CellHash> grid;
-      for (std::size_t n : free) grid[keyOf(s.nodes[n].point)].push_back(n);
+      PointGrid grid(gcell);
+      for (std::size_t n : free) grid.add(s.nodes[n].point, n);
       std::set<std::pair<long, long>> seen;
       for (std::size_t n : free) {
-        const CellKey c = keyOf(s.nodes[n].point);
         std::size_t best = SIZE_MAX;
         double bestD = HUGE_VAL;
-        for (std::int64_t dx = -1; dx <= 1; ++dx)
-          for (std::int64_t dy = -1; dy <= 1; ++dy)
-            for (std::int64_t dz = -1; dz <= 1; ++dz) {
-              const auto it = grid.find({c.x + dx, c.y + dy, c.z + dz});
-              if (it == grid.end()) continue;
-              for (std::size_t m : it->second) {
-                const double d = dist3(s.nodes[n].point, s.nodes[m].point);
-                if (m != n && d <= kGapFactor * (radius[n] + radius[m]) && d < bestD) best = m, bestD = d;
-              }
-            }
+        grid.forEachNear(s.nodes[n].point, [&](std::size_t m) {
+          const double d = dist3(s.nodes[n].point, s.nodes[m].point);
+          if (m != n && d <= kGapFactor * (radius[n] + radius[m]) && d < bestD) best = m, bestD = d;
+        });
         if (best == SIZE_MAX) continue;
         const std::pair<long, long> key{static_cast<long>(std::min(n, best)), static_cast<long>(std::max(n, best))};
         if (!seen.insert(key).second) continue;

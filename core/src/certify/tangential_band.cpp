@@ -94,6 +94,14 @@ namespace {
 struct PairJets {
   HomogeneousJet2 pointX, pointY, hullX, hullY;
 };
+// The jets of x's and y's nets at q and over the hull of the box [lo, hi] and q (both 4D, in
+// the order x, y).
+PairJets jetsAround(const IntervalNet& x, const IntervalNet& y, const double lo[4], const double hi[4],
+                    const std::array<double, 4>& q) {
+  const auto hullOf = [&](int k) { return I(std::min(lo[k], q[static_cast<std::size_t>(k)]), std::max(hi[k], q[static_cast<std::size_t>(k)])); };
+  return {x.evaluate2(I(q[0]), I(q[1])), y.evaluate2(I(q[2]), I(q[3])), jetOver(x, hullOf(0), hullOf(1)),
+          jetOver(y, hullOf(2), hullOf(3))};
+}
 using NetPtr = std::shared_ptr<const IntervalNet>;
 TangentialBand prepareOriented(BandState& m, const NetPtr& netX, const NetPtr& netY, const Vec3& origin, bool xIsA,
                                const PairJets& jets, const double lo[4], const double hi[4],
@@ -123,13 +131,11 @@ TangentialBand TangentialBandCertifier::prepare(const BoxPair& pair, const std::
       none.why = "base point not finite";
       return none;
     }
-  const auto hullOf = [&](int k) { return I(std::min(loAB[k], q[static_cast<std::size_t>(k)]), std::max(hiAB[k], q[static_cast<std::size_t>(k)])); };
   Vec3 origin = im.a.evaluate(q[0], q[1]);  // any origin is sound; one near the band is tight
   for (double x : origin)
     if (!std::isfinite(x)) origin = {0, 0, 0};
   const NetPtr na = std::make_shared<const IntervalNet>(im.a, origin), nb = std::make_shared<const IntervalNet>(im.b, origin);
-  PairJets ab{na->evaluate2(I(q[0]), I(q[1])), nb->evaluate2(I(q[2]), I(q[3])), jetOver(*na, hullOf(0), hullOf(1)),
-              jetOver(*nb, hullOf(2), hullOf(3))};
+  PairJets ab = jetsAround(*na, *nb, loAB, hiAB, q);
   auto sa = std::make_shared<BandState>(), sb = std::make_shared<BandState>();
   TangentialBand ba = prepareOriented(*sa, na, nb, origin, true, ab, loAB, hiAB, q);
   ba.state = sa;
@@ -440,9 +446,7 @@ TangentialBand TangentialBandCertifier::refine(const TangentialBand& band, doubl
       return sub;
     }
 
-  const auto hullOf = [&](int k) { return I(std::min(lo[k], q[static_cast<std::size_t>(k)]), std::max(hi[k], q[static_cast<std::size_t>(k)])); };
-  const PairJets jets{m.x->evaluate2(I(q[0]), I(q[1])), m.y->evaluate2(I(q[2]), I(q[3])), jetOver(*m.x, hullOf(0), hullOf(1)),
-                      jetOver(*m.y, hullOf(2), hullOf(3))};
+  const PairJets jets = jetsAround(*m.x, *m.y, lo, hi, q);
   auto st = std::make_shared<BandState>();
   sub = prepareOriented(*st, m.xNet, m.yNet, m.origin, m.xIsA, jets, lo, hi, q, &m);
   sub.state = st;
