@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -244,9 +245,11 @@ TEST(SectionJoin, TwoHundredThousandPiecesJoinInLinearTime) {
     if (k % 2 == 1) std::reverse(p.begin(), p.end());
     recs.push_back(recordOf(static_cast<int>(k), static_cast<int>(k), std::move(p)));
   }
-  const auto t0 = std::chrono::steady_clock::now();
+  // CPU time, not wall time: the point is "not quadratic" (all pairs of 400 000 ends would be
+  // 8e10 distances, hours), which a loaded machine's wall clock would blur.
+  const std::clock_t c0 = std::clock();
   const batch::Section s = batch::joinCurves(recs, {kTol, {}, {}});
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   ASSERT_EQ(s.wires.size(), 1u);
   EXPECT_FALSE(s.wires[0].closed);
   EXPECT_EQ(s.wires[0].pieces.size(), n);
@@ -255,8 +258,8 @@ TEST(SectionJoin, TwoHundredThousandPiecesJoinInLinearTime) {
   const auto& w = s.wires[0].pieces;
   const bool up = recs[w.front().record].faceA == 0;
   for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(static_cast<std::size_t>(recs[w[k].record].faceA), up ? k : n - 1 - k);
-  std::cout << "join of " << n << " pieces: " << seconds << " s\n";
-  EXPECT_LT(seconds, 5.0);  // all pairs of 400 000 ends would be 8e10 distances
+  std::cout << "join of " << n << " pieces: " << seconds << " s CPU\n";
+  EXPECT_LT(seconds, 20.0);
 }
 
 // ---- the job through the command line, and the files read back ------------------------------

@@ -82,6 +82,15 @@ struct BoundaryRootFinder::Impl {
     return s;
   }
 
+  // G alone (the midpoint's value: the Krawczyk operator needs no Jacobian there).
+  std::array<Interval, 3> value(const std::array<Interval, 4>& x) const {
+    const std::array<Interval, 4> ha = a.value(x[0], x[1]);
+    const std::array<Interval, 4> hb = b.value(x[2], x[3]);
+    std::array<Interval, 3> g;
+    for (std::size_t c = 0; c < 3; ++c) g[c] = ha[c] * hb[3] - hb[c] * ha[3];
+    return g;
+  }
+
   // One Krawczyk test of Y (free coordinates) on the face; `kOut` receives K(Y) ∩ Y, or Y itself
   // when no contraction was computed (a singular midpoint Jacobian): it always holds every root
   // of Y, whatever the verdict.
@@ -96,10 +105,10 @@ struct BoundaryRootFinder::Impl {
       xMid[static_cast<std::size_t>(free[i])] = Interval(m[i]);
     }
     const System sy = evaluate(xBox, free);
-    const System sm = evaluate(xMid, free);
+    const std::array<Interval, 3> gm = value(xMid);
     // Mean-value exclusion: G(Y) ⊆ G(m) + G'(Y)(Y − m).
     for (std::size_t r = 0; r < 3; ++r) {
-      Interval g = sm.g[r];
+      Interval g = gm[r];
       for (std::size_t c = 0; c < 3; ++c) g += sy.jac[r][c] * (y[c] - Interval(m[c]));
       if (!g.containsZero()) return Verdict::Excluded;
     }
@@ -110,7 +119,7 @@ struct BoundaryRootFinder::Impl {
     bool unique = true;
     for (std::size_t i = 0; i < 3; ++i) {
       Interval ki(m[i]);
-      for (std::size_t l = 0; l < 3; ++l) ki -= Interval(cinv[i][l]) * sm.g[l];
+      for (std::size_t l = 0; l < 3; ++l) ki -= Interval(cinv[i][l]) * gm[l];
       for (std::size_t j = 0; j < 3; ++j) {
         Interval mij(i == j ? 1.0 : 0.0);
         for (std::size_t l = 0; l < 3; ++l) mij -= Interval(cinv[i][l]) * sy.jac[l][j];

@@ -132,7 +132,13 @@ inline void accumulateNonneg(Range& acc, const Interval& h, const Range& b) {
 
 }  // namespace
 
-HomogeneousJet IntervalNet::evaluate(const Interval& u, const Interval& v) const {
+HomogeneousJet IntervalNet::evaluate(const Interval& u, const Interval& v) const { return evaluateImpl(u, v, true); }
+
+std::array<Interval, 4> IntervalNet::value(const Interval& u, const Interval& v) const {
+  return evaluateImpl(u, v, false).h;
+}
+
+HomogeneousJet IntervalNet::evaluateImpl(const Interval& u, const Interval& v, bool withDerivatives) const {
   if (u.isBounded() && v.isBounded() && !u.isEmpty() && !v.isEmpty()) {
     // Inside [0,1]² every Bernstein value is ≥ 0 (cheaper products); outside, general ranges.
     const bool unit = u.lo() >= 0 && u.hi() <= 1 && v.lo() >= 0 && v.hi() <= 1;
@@ -143,8 +149,10 @@ HomogeneousJet IntervalNet::evaluate(const Interval& u, const Interval& v) const
       const auto basis = unit ? bernsteinUnit : bernsteinAny;
       basis(p_, u.lo(), u.hi(), bu);
       basis(q_, v.lo(), v.hi(), bv);
-      basis(p_ - 1, u.lo(), u.hi(), bu1);
-      basis(q_ - 1, v.lo(), v.hi(), bv1);
+      if (withDerivatives) {
+        basis(p_ - 1, u.lo(), u.hi(), bu1);
+        basis(q_ - 1, v.lo(), v.hi(), bv1);
+      }
       const auto prod = [unit](const Range& x, const Range& y) {
         return unit ? Range{mulDown(x.lo, y.lo), x.hi * y.hi} : mulR(x, y);
       };
@@ -163,13 +171,13 @@ HomogeneousJet IntervalNet::evaluate(const Interval& u, const Interval& v) const
           const auto& hij = h_[static_cast<std::size_t>(i * (q_ + 1) + j)];
           for (std::size_t c = 0; c < 4; ++c) accumulate(h[c], hij[c], b);
         }
-      for (int i = 0; i < p_; ++i)
+      for (int i = 0; i < (withDerivatives ? p_ : 0); ++i)
         for (int j = 0; j <= q_; ++j) {
           const Range b = prod(bu1[i], bv[j]);
           const auto& d = du_[static_cast<std::size_t>(i * (q_ + 1) + j)];
           for (std::size_t c = 0; c < 4; ++c) accumulate(hu[c], d[c], b);
         }
-      for (int i = 0; i <= p_; ++i)
+      for (int i = 0; i <= (withDerivatives ? p_ : -1); ++i)
         for (int j = 0; j < q_; ++j) {
           const Range b = prod(bu[i], bv1[j]);
           const auto& d = dv_[static_cast<std::size_t>(i * q_ + j)];
@@ -187,8 +195,10 @@ HomogeneousJet IntervalNet::evaluate(const Interval& u, const Interval& v) const
   Interval bu[kMaxDegree + 1], bv[kMaxDegree + 1], bu1[kMaxDegree + 1], bv1[kMaxDegree + 1];
   bernstein(p_, u, bu);
   bernstein(q_, v, bv);
-  bernstein(p_ - 1, u, bu1);
-  bernstein(q_ - 1, v, bv1);
+  if (withDerivatives) {
+    bernstein(p_ - 1, u, bu1);
+    bernstein(q_ - 1, v, bv1);
+  }
   HomogeneousJet jet;
   for (int i = 0; i <= p_; ++i)
     for (int j = 0; j <= q_; ++j) {
@@ -196,6 +206,7 @@ HomogeneousJet IntervalNet::evaluate(const Interval& u, const Interval& v) const
       const auto& hij = h_[static_cast<std::size_t>(i * (q_ + 1) + j)];
       for (std::size_t c = 0; c < 4; ++c) jet.h[c] += hij[c] * b;
     }
+  if (!withDerivatives) return jet;
   for (int i = 0; i < p_; ++i)
     for (int j = 0; j <= q_; ++j) {
       const Interval b = bu1[i] * bv[j];

@@ -44,6 +44,8 @@ class IntervalNet {
   IntervalNet(const BezierPatch& patch, const Vec3& origin);
   /// Encloses H, H_u, H_v over U × V.
   HomogeneousJet evaluate(const Interval& u, const Interval& v) const;
+  /// Encloses H alone over U × V (the same sums as evaluate's h, without the derivatives).
+  std::array<Interval, 4> value(const Interval& u, const Interval& v) const;
   /// Encloses H and its first and second partials over U × V (any real U, V).
   HomogeneousJet2 evaluate2(const Interval& u, const Interval& v) const;
   /// The same over the box [u0,u1] × [v0,v1] (u0 < u1, v0 < v1, any reals), tight: the net is
@@ -57,6 +59,7 @@ class IntervalNet {
   Interval weight(const Interval& u, const Interval& v) const;
 
  private:
+  HomogeneousJet evaluateImpl(const Interval& u, const Interval& v, bool withDerivatives) const;
   int p_, q_;
   std::vector<std::array<Interval, 4>> h_, du_, dv_;  // nets of H, ΔuH (p × (q+1)), ΔvH ((p+1) × q)
   // Second differences: ΔuuH ((p−1) × (q+1)), ΔuvH (p × q), ΔvvH ((p+1) × (q−1)), scaled by

@@ -33,35 +33,49 @@ void bernsteinBasis(int n, double t, double* out) {
 }
 
 // Basis values and derivatives up to `order` (0..2): d[r][i] = d^r/dt^r B_i^n(t).
-// Uses d/dt B_i^n = n (B_{i-1}^{n-1} - B_i^{n-1}).
+// Runs the recurrence once: B^{n-2}, B^{n-1}, B^n are its last levels, and
+// d/dt B_i^n = n (B_{i-1}^{n-1} - B_i^{n-1}), d²/dt² B_i^n = n(n-1) (B_{i-2}^{n-2} - 2 B_{i-1}^{n-2} + B_i^{n-2}).
 void bernsteinWithDerivatives(int n, double t, int order, double (*d)[kMaxDegree + 1]) {
-  bernsteinBasis(n, t, d[0]);
-  if (order >= 1) {
-    double lower[kMaxDegree + 1];
-    for (int i = 0; i <= n; ++i) d[1][i] = 0.0;
-    if (n >= 1) {
-      bernsteinBasis(n - 1, t, lower);
-      for (int i = 0; i <= n; ++i) {
-        const double left = i >= 1 ? lower[i - 1] : 0.0;
-        const double right = i <= n - 1 ? lower[i] : 0.0;
-        d[1][i] = n * (left - right);
-      }
+  double level[kMaxDegree + 1];
+  const double s = 1.0 - t;
+  auto step = [&](int k) {  // level k-1 -> level k, in place
+    double prev = 0.0;
+    for (int i = 0; i < k; ++i) {
+      const double cur = level[i];
+      level[i] = s * cur + prev;
+      prev = t * cur;
     }
-  }
+    level[k] = prev;
+  };
+  level[0] = 1.0;
+  const int first = std::max(0, n - order);  // the lowest level a derivative needs
+  for (int k = 1; k <= first; ++k) step(k);
   if (order >= 2) {
-    double lower2[kMaxDegree + 1];
     for (int i = 0; i <= n; ++i) d[2][i] = 0.0;
     if (n >= 2) {
-      bernsteinBasis(n - 2, t, lower2);
-      // d²/dt² B_i^n = n(n-1) (B_{i-2}^{n-2} - 2 B_{i-1}^{n-2} + B_i^{n-2})
+      // level holds B^{n-2}
       for (int i = 0; i <= n; ++i) {
-        const double a = i >= 2 ? lower2[i - 2] : 0.0;
-        const double b = (i >= 1 && i - 1 <= n - 2) ? lower2[i - 1] : 0.0;
-        const double c = i <= n - 2 ? lower2[i] : 0.0;
+        const double a = i >= 2 ? level[i - 2] : 0.0;
+        const double b = (i >= 1 && i - 1 <= n - 2) ? level[i - 1] : 0.0;
+        const double c = i <= n - 2 ? level[i] : 0.0;
         d[2][i] = n * (n - 1) * (a - 2 * b + c);
       }
+      step(n - 1);
+    }  // n == 1: level already holds B^0 = B^{n-1}
+  }
+  if (order >= 1) {
+    for (int i = 0; i <= n; ++i) d[1][i] = 0.0;
+    if (n >= 1) {
+      // level holds B^{n-1}
+      for (int i = 0; i <= n; ++i) {
+        const double left = i >= 1 ? level[i - 1] : 0.0;
+        const double right = i <= n - 1 ? level[i] : 0.0;
+        d[1][i] = n * (left - right);
+      }
+      step(n);
     }
   }
+  for (int i = 0; i <= n; ++i) d[0][i] = level[i];
 }
 
 inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
@@ -103,6 +117,15 @@ BezierPatch::BezierPatch(int degreeU, int degreeV, std::vector<Vec3> points, std
     // A patch whose weights are all equal is polynomial; keep it rational only when needed.
     if (std::all_of(w_.begin(), w_.end(), [&](double w) { return w == w_[0]; })) w_.clear();
   }
+  buildHomogeneous();
+}
+
+void BezierPatch::buildHomogeneous() {
+  hom_.resize(pts_.size());
+  for (std::size_t k = 0; k < pts_.size(); ++k) {
+    const double w = w_.empty() ? 1.0 : w_[k];
+    hom_[k] = {w * pts_[k][0], w * pts_[k][1], w * pts_[k][2], w};
+  }
 }
 
 double BezierPatch::maxAbsCoordinate() const {
@@ -112,23 +135,31 @@ double BezierPatch::maxAbsCoordinate() const {
   return m;
 }
 
+// The three evaluators sum rows first: R^b_i = Σ_j d^b B_j(v) H_ij, then H^{(a,b)} = Σ_i d^a B_i(u) R^b_i,
+// with H the homogeneous net (w·P, w); then the quotient rule for S = X / w.
 SurfaceJet BezierPatch::evaluateJet(double u, double v) const {
   double bu[3][kMaxDegree + 1], bv[3][kMaxDegree + 1];
   bernsteinWithDerivatives(p_, u, 2, bu);
   bernsteinWithDerivatives(q_, v, 2, bv);
-  // Homogeneous sums: H^{(a,b)} = Σ d^a B_i(u) d^b B_j(v) w_ij (P_ij, 1).
   H4 h[3][3] = {};
-  for (int i = 0; i <= p_; ++i)
-    for (int j = 0; j <= q_; ++j) {
-      const Vec3& P = point(i, j);
-      const double w = weight(i, j);
-      const H4 hp{w * P[0], w * P[1], w * P[2], w};
-      for (int a = 0; a <= 2; ++a)
-        for (int b = 0; a + b <= 2; ++b) {
-          const double f = bu[a][i] * bv[b][j];
-          for (int c = 0; c < 4; ++c) h[a][b][c] += f * hp[c];
-        }
+  const H4* row = hom_.data();
+  for (int i = 0; i <= p_; ++i, row += q_ + 1) {
+    H4 r[3] = {};
+    for (int j = 0; j <= q_; ++j)
+      for (int c = 0; c < 4; ++c) {
+        r[0][c] += bv[0][j] * row[j][c];
+        r[1][c] += bv[1][j] * row[j][c];
+        r[2][c] += bv[2][j] * row[j][c];
+      }
+    for (int c = 0; c < 4; ++c) {
+      h[0][0][c] += bu[0][i] * r[0][c];
+      h[1][0][c] += bu[1][i] * r[0][c];
+      h[2][0][c] += bu[2][i] * r[0][c];
+      h[0][1][c] += bu[0][i] * r[1][c];
+      h[1][1][c] += bu[1][i] * r[1][c];
+      h[0][2][c] += bu[0][i] * r[2][c];
     }
+  }
   auto xyz = [](const H4& x) { return Vec3{x[0], x[1], x[2]}; };
   SurfaceJet jet;
   const double w = h[0][0][3];
@@ -155,22 +186,24 @@ SurfaceJet BezierPatch::evaluateJet(double u, double v) const {
 }
 
 SurfacePoint BezierPatch::evaluateWithDerivatives(double u, double v) const {
-  double bu[3][kMaxDegree + 1], bv[3][kMaxDegree + 1];
+  double bu[2][kMaxDegree + 1], bv[2][kMaxDegree + 1];
   bernsteinWithDerivatives(p_, u, 1, bu);
   bernsteinWithDerivatives(q_, v, 1, bv);
   H4 h00{}, h10{}, h01{};
-  for (int i = 0; i <= p_; ++i)
-    for (int j = 0; j <= q_; ++j) {
-      const Vec3& P = point(i, j);
-      const double w = weight(i, j);
-      const H4 hp{w * P[0], w * P[1], w * P[2], w};
-      const double f00 = bu[0][i] * bv[0][j], f10 = bu[1][i] * bv[0][j], f01 = bu[0][i] * bv[1][j];
+  const H4* row = hom_.data();
+  for (int i = 0; i <= p_; ++i, row += q_ + 1) {
+    H4 r0{}, r1{};
+    for (int j = 0; j <= q_; ++j)
       for (int c = 0; c < 4; ++c) {
-        h00[c] += f00 * hp[c];
-        h10[c] += f10 * hp[c];
-        h01[c] += f01 * hp[c];
+        r0[c] += bv[0][j] * row[j][c];
+        r1[c] += bv[1][j] * row[j][c];
       }
+    for (int c = 0; c < 4; ++c) {
+      h00[c] += bu[0][i] * r0[c];
+      h10[c] += bu[1][i] * r0[c];
+      h01[c] += bu[0][i] * r1[c];
     }
+  }
   SurfacePoint sp;
   const double w = h00[3];
   sp.position = {h00[0] / w, h00[1] / w, h00[2] / w};
@@ -187,15 +220,13 @@ Vec3 BezierPatch::evaluate(double u, double v) const {
   bernsteinBasis(p_, u, bu);
   bernsteinBasis(q_, v, bv);
   H4 h{};
-  for (int i = 0; i <= p_; ++i)
-    for (int j = 0; j <= q_; ++j) {
-      const Vec3& P = point(i, j);
-      const double w = weight(i, j) * bu[i] * bv[j];
-      h[0] += w * P[0];
-      h[1] += w * P[1];
-      h[2] += w * P[2];
-      h[3] += w;
-    }
+  const H4* row = hom_.data();
+  for (int i = 0; i <= p_; ++i, row += q_ + 1) {
+    H4 r{};
+    for (int j = 0; j <= q_; ++j)
+      for (int c = 0; c < 4; ++c) r[c] += bv[j] * row[j][c];
+    for (int c = 0; c < 4; ++c) h[c] += bu[i] * r[c];
+  }
   return {h[0] / h[3], h[1] / h[3], h[2] / h[3]};
 }
 
@@ -295,6 +326,8 @@ std::pair<BezierPatch, BezierPatch> BezierPatch::split(double t, bool alongU) co
   L.errH_ = R.errH_ = e.homogeneous;
   L.errW_ = R.errW_ = e.weight;
   L.err_ = R.err_ = e.projected;
+  L.buildHomogeneous();
+  R.buildHomogeneous();
   return {std::move(L), std::move(R)};
 }
 

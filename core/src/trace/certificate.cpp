@@ -23,6 +23,12 @@ bool onBoundary(const Param4& q, const Param4& lo, const Param4& hi) {
   return false;
 }
 
+bool boxesDisjoint(const Param4& alo, const Param4& ahi, const Param4& blo, const Param4& bhi) {
+  for (std::size_t k = 0; k < 4; ++k)
+    if (ahi[k] < blo[k] || alo[k] > bhi[k]) return true;
+  return false;
+}
+
 double segmentDistance(const Vec3& x, const Vec3& a, const Vec3& b) {
   const Vec3 d = b - a;
   const double dd = dot(d, d);
@@ -50,7 +56,28 @@ bool clipSegment(const Param4& p, const Param4& q, const Param4& lo, const Param
   return true;
 }
 
-CrossingSet tracedCrossings(const std::vector<TracedCurve>& curves, const Param4& lo, const Param4& hi) {
+std::vector<SegmentChunk> segmentChunks(const TracedCurve& curve) {
+  std::vector<SegmentChunk> out;
+  const auto& q = curve.q;
+  const std::size_t n = q.size();
+  const std::size_t segs = curve.closed ? n : (n > 0 ? n - 1 : 0);
+  for (std::size_t k0 = 0; k0 < segs; k0 += kChunkSegments) {
+    SegmentChunk c;
+    c.first = k0;
+    c.last = std::min(segs, k0 + kChunkSegments);
+    c.lo = c.hi = q[k0];
+    for (std::size_t k = k0 + 1; k <= c.last; ++k)
+      for (std::size_t i = 0; i < 4; ++i) {
+        c.lo[i] = std::min(c.lo[i], q[k % n][i]);
+        c.hi[i] = std::max(c.hi[i], q[k % n][i]);
+      }
+    out.push_back(c);
+  }
+  return out;
+}
+
+CrossingSet tracedCrossings(const std::vector<TracedCurve>& curves, const CurveChunks& chunks, const Param4& lo,
+                            const Param4& hi) {
   CrossingSet out;
   const double same = 1e-12 * std::max(maxAbsDiff(lo, hi), 1e-300);
   for (std::size_t ci = 0; ci < curves.size(); ++ci) {
@@ -72,15 +99,17 @@ CrossingSet tracedCrossings(const std::vector<TracedCurve>& curves, const Param4
       else out.interiorEnd = true;
     };
     if (!curves[ci].closed) end(q.front());
-    const std::size_t segs = curves[ci].closed ? n : n - 1;
-    for (std::size_t k = 0; k < segs; ++k) {
-      const Param4& a = q[k];
-      const Param4& b = q[(k + 1) % n];
-      double t0, t1;
-      if (!clipSegment(a, b, lo, hi, t0, t1)) continue;
-      const Param4 ext = {std::fabs(b[0] - a[0]), std::fabs(b[1] - a[1]), std::fabs(b[2] - a[2]), std::fabs(b[3] - a[3])};
-      if (t0 > 0) push(lerp(a, b, t0), ext);
-      if (t1 < 1) push(lerp(a, b, t1), ext);
+    for (const SegmentChunk& chunk : chunks[ci]) {
+      if (boxesDisjoint(chunk.lo, chunk.hi, lo, hi)) continue;  // none of its segments meets the box
+      for (std::size_t k = chunk.first; k < chunk.last; ++k) {
+        const Param4& a = q[k];
+        const Param4& b = q[(k + 1) % n];
+        double t0, t1;
+        if (!clipSegment(a, b, lo, hi, t0, t1)) continue;
+        const Param4 ext = {std::fabs(b[0] - a[0]), std::fabs(b[1] - a[1]), std::fabs(b[2] - a[2]), std::fabs(b[3] - a[3])};
+        if (t0 > 0) push(lerp(a, b, t0), ext);
+        if (t1 < 1) push(lerp(a, b, t1), ext);
+      }
     }
     if (!curves[ci].closed && n > 1) end(q.back());
     if (curves[ci].closed && mine.size() > 1 && maxAbsDiff(mine.front().q, mine.back().q) <= same) mine.pop_back();
@@ -89,21 +118,24 @@ CrossingSet tracedCrossings(const std::vector<TracedCurve>& curves, const Param4
   return out;
 }
 
-std::array<bool, 8> facesCarryingCurves(const std::vector<TracedCurve>& curves, const Param4& lo, const Param4& hi,
-                                        std::vector<std::size_t>* carriers) {
+std::array<bool, 8> facesCarryingCurves(const std::vector<TracedCurve>& curves, const CurveChunks& chunks,
+                                        const Param4& lo, const Param4& hi, std::vector<std::size_t>* carriers) {
   std::array<bool, 8> faces{};
   for (std::size_t ci = 0; ci < curves.size(); ++ci) {
     const auto& c = curves[ci];
     const std::array<bool, 8> before = faces;
     const std::size_t n = c.q.size();
-    for (std::size_t k = 0; k + 1 < n; ++k) {
-      const Param4& a = c.q[k];
-      const Param4& b = c.q[k + 1];
-      if (!insideClosed(a, lo, hi) && !insideClosed(b, lo, hi)) continue;
-      for (std::size_t i = 0; i < 4; ++i) {
-        const double e = kEdgeSnap;
-        if (std::fabs(a[i] - lo[i]) <= e && std::fabs(b[i] - lo[i]) <= e) faces[2 * i] = true;
-        if (std::fabs(a[i] - hi[i]) <= e && std::fabs(b[i] - hi[i]) <= e) faces[2 * i + 1] = true;
+    for (const SegmentChunk& chunk : chunks[ci]) {
+      if (boxesDisjoint(chunk.lo, chunk.hi, lo, hi)) continue;  // no vertex of it inside the box
+      for (std::size_t k = chunk.first; k < chunk.last && k + 1 < n; ++k) {
+        const Param4& a = c.q[k];
+        const Param4& b = c.q[k + 1];
+        if (!insideClosed(a, lo, hi) && !insideClosed(b, lo, hi)) continue;
+        for (std::size_t i = 0; i < 4; ++i) {
+          const double e = kEdgeSnap;
+          if (std::fabs(a[i] - lo[i]) <= e && std::fabs(b[i] - lo[i]) <= e) faces[2 * i] = true;
+          if (std::fabs(a[i] - hi[i]) <= e && std::fabs(b[i] - hi[i]) <= e) faces[2 * i + 1] = true;
+        }
       }
     }
     if (carriers != nullptr && faces != before) carriers->push_back(ci);
@@ -274,19 +306,29 @@ bool SpatialCover::covers(const Enclosure& ea, const Enclosure& eb, double tol) 
   const double limit = tol - 64 * kEps * scale;
   if (!(limit > 0)) return false;
   const Vec3 nA = thinDirection(ea), nB = thinDirection(eb);
-  // O's corners in the frame (e1,e2,e3); false if O is empty (then P is empty: covered).
-  const auto orientedCorners = [&](const Vec3& e1, const Vec3& e2, const Vec3& e3, Vec3 out[8]) {
+  // Whether every corner of O (P's enclosing box in the frame e1,e2,e3) lies within `limit` of
+  // the segment a→b (a point: a = b); true also when O is empty (then P is empty: covered). The
+  // faces are bounded one axis at a time, each checked before the next is computed: a corner's
+  // coordinate along an axis differs from the nearest segment point's by at most its distance,
+  // so a bound farther than `limit` beyond the segment's own range on that axis already decides
+  // (most candidate chords are shorter than the pair, and fail on the first axis).
+  const auto cornersNear = [&](const Vec3& e1, const Vec3& e2, const Vec3& e3, const Vec3& a, const Vec3& b) {
     const Vec3 axes[3] = {e1, e2, e3};
     double lo[3], hi[3];
     for (int i = 0; i < 3; ++i) {
       hi[i] = intersectionSupport(ea, eb, nA, nB, box, axes[i]);
       lo[i] = -intersectionSupport(ea, eb, nA, nB, box, -1.0 * axes[i]);
-      if (lo[i] > hi[i]) return false;
+      if (lo[i] > hi[i]) return true;
+      const double pa = dot(axes[i], a), pb = dot(axes[i], b);
+      if (lo[i] < std::min(pa, pb) - limit || hi[i] > std::max(pa, pb) + limit) return false;
     }
+    Vec3 corner[8];
     for (int k = 0; k < 8; ++k) {
       const double t0 = (k & 1) ? hi[0] : lo[0], t1 = (k & 2) ? hi[1] : lo[1], t2 = (k & 4) ? hi[2] : lo[2];
-      out[k] = t0 * e1 + t1 * e2 + t2 * e3;
+      corner[k] = t0 * e1 + t1 * e2 + t2 * e3;
     }
+    for (const Vec3& x : corner)
+      if (!(segmentDistance(x, a, b) <= limit)) return false;
     return true;
   };
   const auto near = [&](const AxisBox& b) {
@@ -294,13 +336,9 @@ bool SpatialCover::covers(const Enclosure& ea, const Enclosure& eb, double tol) 
       if (box.lo[c] > b.hi[c] + tol || box.hi[c] < b.lo[c] - tol) return false;
     return true;
   };
-  Vec3 corner[8];
   for (const Vec3& p : points_) {
     if (!near(AxisBox{p, p})) continue;
-    if (!orientedCorners({1, 0, 0}, {0, 1, 0}, {0, 0, 1}, corner)) return true;
-    bool all = true;
-    for (const Vec3& x : corner) all = all && norm(x - p) <= limit;
-    if (all) return true;
+    if (cornersNear({1, 0, 0}, {0, 1, 0}, {0, 0, 1}, p, p)) return true;
   }
   for (std::size_t li = 0; li < lines_.size(); ++li) {
     if (!near(lineBoxes_[li])) continue;
@@ -318,10 +356,7 @@ bool SpatialCover::covers(const Enclosure& ea, const Enclosure& eb, double tol) 
       const Vec3 d = b - a;
       if (norm(d) > 0) frame(d, e1, e2, e3);
       else e1 = {1, 0, 0}, e2 = {0, 1, 0}, e3 = {0, 0, 1};
-      if (!orientedCorners(e1, e2, e3, corner)) return true;
-      bool all = true;
-      for (const Vec3& x : corner) all = all && segmentDistance(x, a, b) <= limit;
-      if (all) return true;
+      if (cornersNear(e1, e2, e3, a, b)) return true;
     }
   }
   return false;

@@ -43,14 +43,28 @@ struct CrossingSet {
   bool interiorEnd = false;  ///< a polyline ends strictly inside the box (not on its boundary)
 };
 
+/// Segments [first, last) of a polyline (segment k joins q[k] and q[(k+1) % n]) and the
+/// parameter box holding their vertices, kChunkSegments at a time: a box disjoint from a leaf's
+/// rules out all its segments at once.
+struct SegmentChunk {
+  std::size_t first = 0, last = 0;
+  Param4 lo{}, hi{};
+};
+inline constexpr std::size_t kChunkSegments = 16;
+std::vector<SegmentChunk> segmentChunks(const TracedCurve& curve);
+/// segmentChunks of every curve, in order: the index the two queries below scan.
+using CurveChunks = std::vector<std::vector<SegmentChunk>>;
+
 /// Crossings of the (closed) box lo..hi by the curves' chords, and polyline ends on its boundary.
-CrossingSet tracedCrossings(const std::vector<TracedCurve>& curves, const Param4& lo, const Param4& hi);
+/// `chunks` must be segmentChunks of `curves` as they are now.
+CrossingSet tracedCrossings(const std::vector<TracedCurve>& curves, const CurveChunks& chunks, const Param4& lo,
+                            const Param4& hi);
 
 /// Faces of the box (certify::FaceIndex order) in which a traced curve runs: two consecutive
 /// vertices inside the closed box with that coordinate at the face's bound.
 /// `carriers` (if given) receives the indices of those curves.
-std::array<bool, 8> facesCarryingCurves(const std::vector<TracedCurve>& curves, const Param4& lo, const Param4& hi,
-                                        std::vector<std::size_t>* carriers = nullptr);
+std::array<bool, 8> facesCarryingCurves(const std::vector<TracedCurve>& curves, const CurveChunks& chunks,
+                                        const Param4& lo, const Param4& hi, std::vector<std::size_t>* carriers = nullptr);
 
 /// Maximum one-to-one matching of roots and crossings, a root and a crossing being close when
 /// they are within `radius` + ¼ of the crossing's chord extent (per coordinate). Returns true if

@@ -290,15 +290,7 @@ class Tracer {
   }
 
   // ---- output ------------------------------------------------------------------------------
-  std::vector<Vec3> polyline3(const TracedCurve& c) const {
-    std::vector<Vec3> out;
-    out.reserve(c.q.size());
-    for (const Param4& q0 : c.q) {
-      const Param4 q = clampToDomain(q0);
-      out.push_back(0.5 * (A.evaluate(q[0], q[1]) + B.evaluate(q[2], q[3])));
-    }
-    return out;
-  }
+  const std::vector<Vec3>& polyline3(const TracedCurve& c) const { return c.points3(A, B); }
 
   void refreshCover() {
     if (!coverDirty) return;
@@ -320,7 +312,15 @@ class Tracer {
     cover = SpatialCover{};
     cover.setPolylines(std::move(lines), std::move(closed));
     for (const Param4& q : isolated) cover.addPoint(pointOf(q));
+    chunks.clear();
+    for (const auto& c : curves) chunks.push_back(segmentChunks(c));
     coverDirty = false;
+  }
+
+  // The segment index of the curves as they are now (rebuilt with the cover, on the same flag).
+  const CurveChunks& curveChunks() {
+    refreshCover();
+    return chunks;
   }
 
   Vec3 pointOf(const Param4& q) const { return 0.5 * (A.evaluate(q[0], q[1]) + B.evaluate(q[2], q[3])); }
@@ -579,7 +579,7 @@ class Tracer {
     certify::BoundaryRootOptions ro;
     ro.workBudget = std::min<std::uint64_t>(remaining(), kRootWorkPerLeaf);
     L.carriers.clear();
-    ro.skipFaces = facesCarryingCurves(curves, lowCorner(L.pair), highCorner(L.pair), &L.carriers);
+    ro.skipFaces = facesCarryingCurves(curves, curveChunks(), lowCorner(L.pair), highCorner(L.pair), &L.carriers);
     L.skipFaces = ro.skipFaces;
     const certify::BoundaryRootResult rr = roots.find(L.pair, ro);
     spent += rr.work;
@@ -594,7 +594,7 @@ class Tracer {
     return true;
   }
 
-  bool crossingsMatch(const LeafRecord& L, std::vector<std::size_t>& unmatched) const {
+  bool crossingsMatch(const LeafRecord& L, std::vector<std::size_t>& unmatched) {
     // A face that carries a traced curve is moved out by the tracer's edge snap: the polyline
     // runs in it up to rounding and must not count as crossing it back and forth.
     Param4 lo = lowCorner(L.pair), hi = highCorner(L.pair);
@@ -602,7 +602,7 @@ class Tracer {
       if (L.skipFaces[2 * k]) lo[k] -= kEdgeSnap;
       if (L.skipFaces[2 * k + 1]) hi[k] += kEdgeSnap;
     }
-    CrossingSet cs = tracedCrossings(curves, lo, hi);
+    CrossingSet cs = tracedCrossings(curves, curveChunks(), lo, hi);
     if (cs.interiorEnd) return false;
     // A curve running in a face of the box (a shared boundary verified within tol/10) is a curve
     // within tolerance, not necessarily an exact one: its crossings are not counted, and roots
@@ -739,7 +739,7 @@ class Tracer {
         if (!changed) break;
       }
       if (std::getenv("ZT_DEBUG_CERT")) {
-        const CrossingSet cs = tracedCrossings(curves, lowCorner(L.pair), highCorner(L.pair));
+        const CrossingSet cs = tracedCrossings(curves, curveChunks(), lowCorner(L.pair), highCorner(L.pair));
         std::fprintf(stderr, "mismatch roots=%zu crossings=%zu interiorEnd=%d\n", L.roots.size(), cs.crossings.size(),
                      cs.interiorEnd);
         for (const auto& r : L.roots)
@@ -1086,6 +1086,7 @@ class Tracer {
   SpatialCover cover;
   SpatialCover tangentialCover;  // the tangential curves alone
   bool coverDirty = true;
+  CurveChunks chunks;  // segmentChunks of `curves`, valid with the cover
   IntersectionResult res;
 };
 

@@ -39,15 +39,28 @@ TracedCurve traceBranch(const MarchContext& ctx, const Param4& seed, const Vec3&
   return out;
 }
 
+const std::vector<Vec3>& TracedCurve::points3(const BezierPatch& A, const BezierPatch& B) const {
+  if (pointsOf_ != q) {
+    points_.clear();
+    points_.reserve(q.size());
+    for (const Param4& q0 : q) {
+      const Param4 x = clampToDomain(q0);
+      points_.push_back(0.5 * (A.evaluate(x[0], x[1]) + B.evaluate(x[2], x[3])));
+    }
+    pointsOf_ = q;
+  }
+  return points_;
+}
+
 IntersectionCurve toResultCurve(const BezierPatch& A, const BezierPatch& B, const TracedCurve& c) {
   IntersectionCurve r;
   r.closed = c.closed;
   r.tangential = c.tangential;
   r.ends = c.closed ? std::vector<std::string>{} : c.ends;
-  for (const Param4& q0 : c.q) {
-    const Param4 q = clampToDomain(q0);
-    const Vec3 p = 0.5 * (A.evaluate(q[0], q[1]) + B.evaluate(q[2], q[3]));
-    r.points.push_back({p[0], p[1], p[2]});
+  const std::vector<Vec3>& points = c.points3(A, B);
+  for (std::size_t k = 0; k < c.q.size(); ++k) {
+    const Param4 q = clampToDomain(c.q[k]);
+    r.points.push_back({points[k][0], points[k][1], points[k][2]});
     r.uvA.push_back({q[0], q[1]});
     r.stB.push_back({q[2], q[3]});
   }

@@ -24,10 +24,25 @@ double maxAbs(const Param4& v) {
   return m;
 }
 
-// Curvature of the transversal intersection curve at q along unit tangent T (see march.hpp).
-double curvature(const MarchContext& c, const Param4& q, const Vec3& T) {
-  const SurfaceJet ja = c.A.evaluateJet(q[0], q[1]);
-  const SurfaceJet jb = c.B.evaluateJet(q[2], q[3]);
+// Both patches' second-order jets at one vertex: the pair (normals, tangent) and the curvature
+// come from the same evaluation.
+struct VertexJets {
+  SurfaceJet a, b;
+  PairEval e;
+};
+
+VertexJets jetsAt(const MarchContext& c, const Param4& q) {
+  VertexJets v;
+  v.a = c.A.evaluateJet(q[0], q[1]);
+  v.b = c.B.evaluateJet(q[2], q[3]);
+  v.e = pairEvalOf({v.a.position, v.a.du, v.a.dv}, {v.b.position, v.b.du, v.b.dv});
+  return v;
+}
+
+// Curvature of the transversal intersection curve at a vertex along unit tangent T (march.hpp).
+double curvature(const VertexJets& vj, const Vec3& T) {
+  const SurfaceJet& ja = vj.a;
+  const SurfaceJet& jb = vj.b;
   auto normalCurvature = [&](const SurfaceJet& j, Vec3& n) {
     n = normalized(cross(j.du, j.dv));
     SurfacePoint sp{j.position, j.du, j.dv};
@@ -65,13 +80,13 @@ Projection project(const MarchContext& c, const Param4& guess, const Vec3& p0, c
   Projection out;
   out.ok = r.residualF <= 1e-2 * c.tol && std::fabs(r.residualR) <= 1e-2 * c.tol + r.residualF * 10;
   out.q = r.q;
-  out.p = midpointAt(c, r.q);
+  out.p = 0.5 * (r.pointA + r.pointB);
   return out;
 }
 
-// The chord qi→qj is acceptable when its midpoint lies within tol/2 of the curve.
-bool chordOk(const MarchContext& c, const Param4& qi, const Param4& qj, MarchMode mode) {
-  const Vec3 pi = midpointAt(c, qi), pj = midpointAt(c, qj);
+// The chord qi→qj (points pi, pj: the vertices' midpoints) is acceptable when its midpoint lies
+// within tol/2 of the curve.
+bool chordOk(const MarchContext& c, const Param4& qi, const Vec3& pi, const Param4& qj, const Vec3& pj, MarchMode mode) {
   const Vec3 d = pj - pi;
   if (norm(d) < 1e-15) return true;
   const Vec3 m = 0.5 * (pi + pj);
@@ -136,6 +151,11 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
   double hPrev = 0;  // last accepted step (0: none yet)
   double travelled = 0;
   double kappaDiscrete = 0;  // tangential mode: curvature from the turning of the direction
+  // Transversal mode: both patches' jets at q, evaluated once per vertex (at acceptance) and used
+  // for the next step's tangent, velocity and curvature.
+  const bool transversal = mode == MarchMode::Transversal;
+  VertexJets vj;
+  if (transversal) vj = jetsAt(c, q);
 
   // Collapsed edges (coordinate k at `bound`: the whole edge is one 3D point, a pole or an apex).
   struct CollapsedEdge { int k; double bound; Vec3 point; };
@@ -177,10 +197,10 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
       res.end = EndKind::Stalled;
       return res;
     }
-    const PairEval e = evaluatePair(c.A, c.B, q);
+    const PairEval e = transversal ? vj.e : evaluatePair(c.A, c.B, q);
     const Param4 vel = pairVelocity(e, dir);
     const double vmax = std::max(maxAbs(vel), 1e-300);
-    double kappa = mode == MarchMode::Transversal ? curvature(c, q, dir) : kappaDiscrete;
+    double kappa = transversal ? curvature(vj, dir) : kappaDiscrete;
     kappa = std::max(kappa, 1e-9);
     double h = std::sqrt(2.0 * c.tol / kappa);  // sagitta κh²/8 = tol/4
     h = std::min(h, kMaxParamStep / vmax);
@@ -193,7 +213,7 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
       const double dist = norm(d);
       if (res.q.size() >= 3 && travelled > 2 * dist && dist <= 1.2 * h && dot(d, dir) > 0.3 * dist &&
           maxAbsDiff(q, start) <= 2.5 * h * vmax + 1e-12) {
-        if (chordOk(c, q, start, mode)) {
+        if (chordOk(c, q, P, start, P0, mode)) {
           res.end = EndKind::Closed;
           return res;
         }
@@ -272,7 +292,7 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
           res.label = edgeLabel(kBest, bound);
           return res;
         }
-        if (!chordOk(c, q, qc, mode)) {
+        if (!chordOk(c, q, P, qc, midpointAt(c, qc), mode)) {
           h *= 0.5;
           continue;
         }
@@ -282,11 +302,13 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
         return res;
       }
       const Param4 qn = clampToDomain(pr.q);  // within kEdgeSnap: on the edge
-      Vec3 dn = curveDirection(c, qn, mode);
+      VertexJets vjn;
+      if (transversal) vjn = jetsAt(c, qn);
+      Vec3 dn = transversal ? vjn.e.tangent : curveDirection(c, qn, mode);
       if (dot(dn, dir) < 0) dn = -1.0 * dn;
       // 2. A singular point in the step: orientation flip, sharp turn or vanishing sigma.
-      if (mode == MarchMode::Transversal) {
-        const PairEval en = evaluatePair(c.A, c.B, qn);
+      if (transversal) {
+        const PairEval& en = vjn.e;
         const Vec3 raw = en.tangent;
         const bool flip = dot(raw, dir) * dot(e.tangent, dir) < 0;
         const bool sharp = dot(raw, dir) * dot(raw, dir) < 0.75 && !flip;
@@ -296,7 +318,7 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
           if (locateSingularPoint(c.A, c.B, lerp(q, qn, w), c.tol, qs) &&
               norm(midpointAt(c, qs) - P) <= 2 * h) {
             if (c.singulars != nullptr) qs = c.singulars->snap(qs, TangencyKind::Branch).q;
-            if (chordOk(c, q, qs, mode) || h < 1e-9) {
+            if (chordOk(c, q, P, qs, midpointAt(c, qs), mode) || h < 1e-9) {
               res.q.push_back(qs);
               res.end = EndKind::Branch;
               res.label = "branch";
@@ -320,11 +342,11 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
         continue;
       }
       // 3. Chord check.
-      if (!chordOk(c, q, qn, mode)) {
+      const Vec3 Pn = transversal ? vjn.e.midpoint() : midpointAt(c, qn);
+      if (!chordOk(c, q, P, qn, Pn, mode)) {
         h *= 0.5;
         continue;
       }
-      const Vec3 Pn = midpointAt(c, qn);
       if (mode == MarchMode::Tangential) {
         const double turn = std::acos(std::clamp(dot(dn, dir), -1.0, 1.0));
         kappaDiscrete = turn / std::max(norm(Pn - P), 1e-300);
@@ -334,6 +356,7 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
       res.q.push_back(qn);
       q = qn;
       P = Pn;
+      if (transversal) vj = vjn;
       dir = dn;
       hPrev = h;
       accepted = true;

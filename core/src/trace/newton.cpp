@@ -8,57 +8,87 @@ namespace {
 
 constexpr int kMaxRows = 8;
 
-// Residual rows of the system at q; returns the row count.
-int residual(const BezierPatch& A, const BezierPatch& B, const Param4& q, const NewtonProblem& p, double* R) {
-  const SurfacePoint a = A.evaluateWithDerivatives(q[0], q[1]);
-  const SurfacePoint b = B.evaluateWithDerivatives(q[2], q[3]);
+bool hasTangencyRows(SystemKind k) { return k == SystemKind::Tangency || k == SystemKind::TangencyOnPlane; }
+bool hasPlaneRow(SystemKind k) { return k == SystemKind::OnPlane || k == SystemKind::TangencyOnPlane; }
+
+// Both patches at one iterate: positions always; first derivatives when `withDerivatives`
+// (the Jacobian, and the tangency rows, need them; the F and plane rows of a line-search trial
+// need positions only, a value-only evaluation).
+struct Iterate {
+  SurfacePoint a, b;
+  bool withDerivatives = false;
+};
+
+Iterate evaluateAt(const BezierPatch& A, const BezierPatch& B, const Param4& q, bool withDerivatives) {
+  Iterate it;
+  it.withDerivatives = withDerivatives;
+  if (withDerivatives) {
+    it.a = A.evaluateWithDerivatives(q[0], q[1]);
+    it.b = B.evaluateWithDerivatives(q[2], q[3]);
+  } else {
+    it.a.position = A.evaluate(q[0], q[1]);
+    it.b.position = B.evaluate(q[2], q[3]);
+  }
+  return it;
+}
+
+// Residual rows of the system at an evaluated iterate; returns the row count.
+int residual(const Iterate& it, const NewtonProblem& p, double* R) {
+  const SurfacePoint& a = it.a;
+  const SurfacePoint& b = it.b;
   int m = 0;
   for (int c = 0; c < 3; ++c) R[m++] = a.position[static_cast<std::size_t>(c)] - b.position[static_cast<std::size_t>(c)];
-  if (p.kind == SystemKind::Tangency || p.kind == SystemKind::TangencyOnPlane) {
+  if (hasTangencyRows(p.kind)) {
     const Vec3 n = normalized(cross(a.du, a.dv));
     R[m++] = dot(n, b.du);
     R[m++] = dot(n, b.dv);
   }
-  if (p.kind == SystemKind::OnPlane || p.kind == SystemKind::TangencyOnPlane) {
+  if (hasPlaneRow(p.kind)) {
     const Vec3 mid = 0.5 * (a.position + b.position);
     R[m++] = dot(p.planeNormal, mid - p.planePoint);
   }
   return m;
 }
 
-// Jacobian of the rows: analytic for F and the plane row, central differences for tangency rows.
-void jacobian(const BezierPatch& A, const BezierPatch& B, const Param4& q, const NewtonProblem& p, int m, double* J) {
-  const SurfacePoint a = A.evaluateWithDerivatives(q[0], q[1]);
-  const SurfacePoint b = B.evaluateWithDerivatives(q[2], q[3]);
+// Jacobian of the rows at q, from the iterate's first derivatives; the tangency rows
+// nA·S_Bs, nA·S_Bt (nA = N/|N|, N = S_Au × S_Av) from both patches' second derivatives:
+//   ∂nA/∂u = (I − nA nAᵀ)(S_Auu × S_Av + S_Au × S_Auv)/|N|,  ∂nA/∂v likewise with (S_Auv, S_Avv),
+//   ∂/∂u (nA·S_Bs) = ∂nA/∂u · S_Bs,  ∂/∂s (nA·S_Bs) = nA·S_Bss,  ∂/∂t (nA·S_Bs) = nA·S_Bst, ...
+void jacobian(const BezierPatch& A, const BezierPatch& B, const Param4& q, const Iterate& it,
+              const NewtonProblem& p, double* J) {
+  const SurfacePoint& a = it.a;
+  const SurfacePoint& b = it.b;
   const Vec3 cols[4] = {a.du, a.dv, -1.0 * b.du, -1.0 * b.dv};
   for (int c = 0; c < 3; ++c)
     for (int k = 0; k < 4; ++k) J[c * 4 + k] = cols[k][static_cast<std::size_t>(c)];
   int row = 3;
-  if (p.kind == SystemKind::Tangency || p.kind == SystemKind::TangencyOnPlane) {
+  if (hasTangencyRows(p.kind)) {
+    const SurfaceJet ja = A.evaluateJet(q[0], q[1]);
+    const SurfaceJet jb = B.evaluateJet(q[2], q[3]);
+    const Vec3 N = cross(ja.du, ja.dv);
+    const double len = norm(N);
+    const Vec3 n = len > 0 ? (1.0 / len) * N : Vec3{0, 0, 0};
+    auto dNormal = [&](const Vec3& dN) {  // derivative of N/|N| for a derivative dN of N
+      if (!(len > 0)) return Vec3{0, 0, 0};
+      return (1.0 / len) * (dN - dot(n, dN) * n);
+    };
+    const Vec3 nu = dNormal(cross(ja.duu, ja.dv) + cross(ja.du, ja.duv));
+    const Vec3 nv = dNormal(cross(ja.duv, ja.dv) + cross(ja.du, ja.dvv));
+    const double rowS[4] = {dot(nu, jb.du), dot(nv, jb.du), dot(n, jb.duu), dot(n, jb.duv)};
+    const double rowT[4] = {dot(nu, jb.dv), dot(nv, jb.dv), dot(n, jb.duv), dot(n, jb.dvv)};
     for (int k = 0; k < 4; ++k) {
-      const double h = 1e-6;
-      Param4 qp = q, qm = q;
-      qp[static_cast<std::size_t>(k)] += h;
-      qm[static_cast<std::size_t>(k)] -= h;
-      NewtonProblem tp = p;
-      tp.kind = SystemKind::Tangency;
-      double Rp[kMaxRows], Rm[kMaxRows];
-      residual(A, B, qp, tp, Rp);
-      residual(A, B, qm, tp, Rm);
-      J[3 * 4 + k] = (Rp[3] - Rm[3]) / (2 * h);
-      J[4 * 4 + k] = (Rp[4] - Rm[4]) / (2 * h);
+      J[3 * 4 + k] = rowS[k];
+      J[4 * 4 + k] = rowT[k];
     }
     row = 5;
   }
-  if (p.kind == SystemKind::OnPlane || p.kind == SystemKind::TangencyOnPlane) {
+  if (hasPlaneRow(p.kind)) {
     const Vec3& N = p.planeNormal;
     J[row * 4 + 0] = 0.5 * dot(N, a.du);
     J[row * 4 + 1] = 0.5 * dot(N, a.dv);
-    J[row * 4 + 2] = 0.5 * dot(N, b.du);
+    J[row * 4 + 2] = 0.5 * dot(N, b.du);  // the plane row holds (S_A + S_B)/2: + for B
     J[row * 4 + 3] = 0.5 * dot(N, b.dv);
-    ++row;
   }
-  (void)m;
 }
 
 double norm(const double* R, int m) {
@@ -75,14 +105,19 @@ NewtonResult solveNewton(const BezierPatch& A, const BezierPatch& B, const Param
     const auto i = static_cast<std::size_t>(k);
     if (!p.fixed[i]) q[i] = std::clamp(q[i], p.lo[i], p.hi[i]);
   }
+  // Trials need derivatives only when the rows do (tangency); otherwise positions suffice and
+  // the derivatives are evaluated once per accepted iterate that goes on iterating.
+  const bool trialDerivatives = hasTangencyRows(p.kind);
+  Iterate cur = evaluateAt(A, B, q, true);
   double R[kMaxRows];
-  int m = residual(A, B, q, p, R);
+  int m = residual(cur, p, R);
   double rn = norm(R, m);
   NewtonResult out;
   int it = 0;
   for (; it < p.maxIterations && rn > p.target; ++it) {
+    if (!cur.withDerivatives) cur = evaluateAt(A, B, q, true);
     double J[kMaxRows * 4];
-    jacobian(A, B, q, p, m, J);
+    jacobian(A, B, q, cur, p, J);
     std::array<bool, 4> active = p.fixed;
     double d[4] = {0, 0, 0, 0};
     for (int pass = 0; pass < 3; ++pass) {
@@ -121,11 +156,13 @@ NewtonResult solveNewton(const BezierPatch& A, const BezierPatch& B, const Param
         const auto i = static_cast<std::size_t>(k);
         if (!p.fixed[i]) qn[i] = std::clamp(q[i] + lambda * d[k], p.lo[i], p.hi[i]);
       }
+      const Iterate trial = evaluateAt(A, B, qn, trialDerivatives);
       double Rn[kMaxRows];
-      residual(A, B, qn, p, Rn);
+      residual(trial, p, Rn);
       const double nn = norm(Rn, m);
       if (nn < rn) {
         q = qn;
+        cur = trial;
         std::copy(Rn, Rn + m, R);
         improved = rn - nn > 1e-3 * rn || dmax * lambda > 1e-15;
         rn = nn;
@@ -138,6 +175,8 @@ NewtonResult solveNewton(const BezierPatch& A, const BezierPatch& B, const Param
   out.iterations = it;
   out.residualR = rn;
   out.residualF = norm(R, 3);
+  out.pointA = cur.a.position;
+  out.pointB = cur.b.position;
   return out;
 }
 
@@ -176,7 +215,7 @@ double tangencyResidual(const BezierPatch& A, const BezierPatch& B, const Param4
   NewtonProblem p;
   p.kind = SystemKind::Tangency;
   double R[kMaxRows];
-  residual(A, B, q, p, R);
+  residual(evaluateAt(A, B, q, true), p, R);
   return std::hypot(R[3], R[4]);
 }
 

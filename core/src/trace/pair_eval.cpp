@@ -6,9 +6,13 @@
 namespace zonotrace::trace {
 
 PairEval evaluatePair(const BezierPatch& A, const BezierPatch& B, const Param4& q) {
+  return pairEvalOf(A.evaluateWithDerivatives(q[0], q[1]), B.evaluateWithDerivatives(q[2], q[3]));
+}
+
+PairEval pairEvalOf(const SurfacePoint& a, const SurfacePoint& b) {
   PairEval e;
-  e.a = A.evaluateWithDerivatives(q[0], q[1]);
-  e.b = B.evaluateWithDerivatives(q[2], q[3]);
+  e.a = a;
+  e.b = b;
   e.F = e.a.position - e.b.position;
   e.nA = normalized(cross(e.a.du, e.a.dv));
   e.nB = normalized(cross(e.b.du, e.b.dv));

@@ -9,8 +9,10 @@
 //   S = Σ w_ij P_ij B_i B_j / Σ w_ij B_i B_j). Positive weights keep the surface inside
 //   the convex hull of its control points, which every enclosure relies on.
 // - Construction validates; invalid input throws PatchError naming the field.
-// - Evaluation is de Casteljau in homogeneous coordinates (stable: convex combinations
-//   only for u,v in [0,1]); errors are a few ulps of the control-point magnitude.
+// - Evaluation sums the Bernstein basis (built by its convex recurrence, stable for u,v in
+//   [0,1]) against homogeneous coefficients (w·P, w) precomputed at construction, rows first
+//   (Σ_j B_j(v) H_ij, then Σ_i B_i(u) ·), in one allocation-free pass per call; errors are a few
+//   ulps of the control-point magnitude.
 // - subPatch(box) returns the patch restricted to (a superset, by at most one rounding of the
 //   lower ends, of) a parameter box, reparametrised to [0,1]², by de Casteljau subdivision; coefficient errors are bounded by
 //   subdivisionErrorBound() (absolute, in model units, per coordinate), which the
@@ -106,6 +108,8 @@ class BezierPatch {
   int p_ = 0, q_ = 0;
   std::vector<Vec3> pts_;
   std::vector<double> w_;
+  std::vector<std::array<double, 4>> hom_;  // (w·P, w) per control point, for evaluation
+  void buildHomogeneous();
   double err_ = 0.0;   // projected control points (what enclosures use)
   double errH_ = 0.0;  // homogeneous coefficients w·P (absolute), propagated split to split
   double errW_ = 0.0;  // weights (absolute)

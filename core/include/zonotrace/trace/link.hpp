@@ -17,6 +17,13 @@ struct TracedCurve {
   std::vector<std::string> ends;  ///< two labels for open curves
   bool complete = true;           ///< false if a march stalled or was cancelled
   std::string problem;            ///< why not complete
+  /// The vertices' 3D points (S_A + S_B)/2 at the clamped parameters, evaluated once per change of q.
+  const std::vector<Vec3>& points3(const BezierPatch& A, const BezierPatch& B) const;
+
+ private:
+  // The points of q, valid while `pointsOf_ == q` (any change of q, wherever made, is seen).
+  mutable std::vector<Param4> pointsOf_;
+  mutable std::vector<Vec3> points_;
 };
 
 /// Marches from seed in +dir; unless that closes the loop, also in −dir; joins the halves.

@@ -16,6 +16,9 @@
 //                       zero exactly where the surfaces meet with parallel normals
 //   Tangency + plane    the 5 rows above and the plane row (tangential-curve corrector)
 // A coordinate can be fixed (clip onto a domain edge: solve with u = 0, ...).
+// Cost per iteration: both patches with first derivatives once (the Jacobian) and value-only
+// line-search trials for the F and plane rows; the tangency rows' Jacobian is analytic, from
+// both patches' second derivatives (no finite differences).
 #include <array>
 
 #include "zonotrace/trace/pair_eval.hpp"
@@ -38,6 +41,7 @@ struct NewtonResult {
   double residualF = 0;  ///< |S_A − S_B| at q
   double residualR = 0;  ///< |R| at q (all rows of the system)
   int iterations = 0;
+  Vec3 pointA{}, pointB{};  ///< S_A(u,v) and S_B(s,t) at q (the evaluation the residuals came from)
 };
 
 NewtonResult solveNewton(const BezierPatch& A, const BezierPatch& B, const Param4& q0, const NewtonProblem& problem);

@@ -52,6 +52,8 @@ struct PairEval {
   double residual() const { return norm(F); }
 };
 PairEval evaluatePair(const BezierPatch& A, const BezierPatch& B, const Param4& q);
+/// The same from both patches' values and first derivatives already evaluated at q.
+PairEval pairEvalOf(const SurfacePoint& a, const SurfacePoint& b);
 
 /// Parameter velocity (du,dv) of a surface for a 3D direction d lying (approximately) in its
 /// tangent plane: least squares [S_u S_v]·x = d, regularised where the patch degenerates.
