@@ -85,13 +85,17 @@ Projection project(const MarchContext& c, const Param4& guess, const Vec3& p0, c
 }
 
 // The chord qi→qj (points pi, pj: the vertices' midpoints) is acceptable when its midpoint lies
-// within tol/2 of the curve.
-bool chordOk(const MarchContext& c, const Param4& qi, const Vec3& pi, const Param4& qj, const Vec3& pj, MarchMode mode) {
+// within tol/2 of the curve. `start` (optional) is where the projection starts instead of the
+// parameters' midpoint: the cubic Hermite midpoint from both ends' velocities lies O(h⁴) from
+// the curve instead of O(h²), which saves the corrector an iteration; the verdict is the
+// projection's either way.
+bool chordOk(const MarchContext& c, const Param4& qi, const Vec3& pi, const Param4& qj, const Vec3& pj, MarchMode mode,
+             const Param4* start = nullptr) {
   const Vec3 d = pj - pi;
   if (norm(d) < 1e-15) return true;
   const Vec3 m = 0.5 * (pi + pj);
   const Param4 qm = lerp(qi, qj, 0.5);
-  const Projection pr = project(c, qm, m, normalized(d), mode);
+  const Projection pr = project(c, start != nullptr ? *start : qm, m, normalized(d), mode);
   if (!pr.ok) return false;
   if (maxAbsDiff(pr.q, qm) > std::max(maxAbsDiff(qi, qj), 1e-9)) return false;
   return norm(pr.p - m) <= 0.5 * c.tol;
@@ -343,7 +347,13 @@ MarchResult march(const MarchContext& c, const Param4& start, const Vec3& dir0, 
       }
       // 3. Chord check.
       const Vec3 Pn = transversal ? vjn.e.midpoint() : midpointAt(c, qn);
-      if (!chordOk(c, q, P, qn, Pn, mode)) {
+      Param4 hermite{};
+      if (transversal) {  // q(1/2) of the cubic Hermite with end derivatives L·velocity
+        const Param4 veln = pairVelocity(vjn.e, dn);
+        const double L = norm(Pn - P);
+        for (std::size_t k = 0; k < 4; ++k) hermite[k] = 0.5 * (q[k] + qn[k]) + 0.125 * L * (vel[k] - veln[k]);
+      }
+      if (!chordOk(c, q, P, qn, Pn, mode, transversal ? &hermite : nullptr)) {
         h *= 0.5;
         continue;
       }
