@@ -15,16 +15,11 @@ constexpr double kInf = r::kInf;
 constexpr double kMax = std::numeric_limits<double>::max();
 }  // namespace
 
-Interval makeIntervalUnchecked(double lo, double hi) noexcept {
-  if (std::isnan(lo) || std::isnan(hi)) return Interval::entire();
-  return Interval(lo, hi, Interval::Raw{});
-}
-
-Interval::Interval(double x) noexcept : lo_(x), hi_(x) {
+void Interval::setNonFinitePoint(double x) noexcept {
   if (std::isnan(x)) {
     lo_ = -kInf;
     hi_ = kInf;
-  } else if (std::isinf(x)) {  // an infinite "point" is not a real: the half-line beyond DBL_MAX
+  } else {  // an infinite "point" is not a real: the half-line beyond DBL_MAX
     lo_ = x > 0 ? kMax : -kInf;
     hi_ = x > 0 ? kInf : -kMax;
   }
@@ -40,8 +35,6 @@ Interval::Interval(double lo, double hi) noexcept : lo_(lo), hi_(hi) {
   }
 }
 
-Interval Interval::empty() noexcept { return Interval(kInf, -kInf, Raw{}); }
-Interval Interval::entire() noexcept { return Interval(-kInf, kInf, Raw{}); }
 bool Interval::isEntire() const noexcept { return lo_ == -kInf && hi_ == kInf; }
 bool Interval::isBounded() const noexcept {
   return !isEmpty() && std::isfinite(lo_) && std::isfinite(hi_);
@@ -88,41 +81,7 @@ Interval Interval::operator-() const noexcept {
   return Interval(-hi_, -lo_, Raw{});
 }
 
-Interval& Interval::operator+=(const Interval& b) noexcept { return *this = *this + b; }
-Interval& Interval::operator-=(const Interval& b) noexcept { return *this = *this - b; }
-Interval& Interval::operator*=(const Interval& b) noexcept { return *this = *this * b; }
 Interval& Interval::operator/=(const Interval& b) noexcept { return *this = *this / b; }
-
-Interval operator+(const Interval& a, const Interval& b) noexcept {
-  if (a.isEmpty() || b.isEmpty()) return Interval::empty();
-  return makeIntervalUnchecked(r::addDown(a.lo(), b.lo()), r::addUp(a.hi(), b.hi()));
-}
-
-Interval operator-(const Interval& a, const Interval& b) noexcept {
-  if (a.isEmpty() || b.isEmpty()) return Interval::empty();
-  return makeIntervalUnchecked(r::subDown(a.lo(), b.hi()), r::subUp(a.hi(), b.lo()));
-}
-
-Interval operator*(const Interval& a, const Interval& b) noexcept {
-  if (a.isEmpty() || b.isEmpty()) return Interval::empty();
-  const double al = a.lo(), ah = a.hi(), bl = b.lo(), bh = b.hi();
-  // The nine sign cases (Moore): the extreme products are known from the signs, so two directed
-  // products suffice except when both intervals contain 0 in their interior.
-  if (al >= 0) {
-    if (bl >= 0) return makeIntervalUnchecked(r::mulDown(al, bl), r::mulUp(ah, bh));
-    if (bh <= 0) return makeIntervalUnchecked(r::mulDown(ah, bl), r::mulUp(al, bh));
-    return makeIntervalUnchecked(r::mulDown(ah, bl), r::mulUp(ah, bh));
-  }
-  if (ah <= 0) {
-    if (bl >= 0) return makeIntervalUnchecked(r::mulDown(al, bh), r::mulUp(ah, bl));
-    if (bh <= 0) return makeIntervalUnchecked(r::mulDown(ah, bh), r::mulUp(al, bl));
-    return makeIntervalUnchecked(r::mulDown(al, bh), r::mulUp(al, bl));
-  }
-  if (bl >= 0) return makeIntervalUnchecked(r::mulDown(al, bh), r::mulUp(ah, bh));
-  if (bh <= 0) return makeIntervalUnchecked(r::mulDown(ah, bl), r::mulUp(al, bl));
-  return makeIntervalUnchecked(std::min(r::mulDown(al, bh), r::mulDown(ah, bl)),
-                               std::max(r::mulUp(al, bl), r::mulUp(ah, bh)));
-}
 
 Interval inv(const Interval& x) noexcept { return Interval(1.0) / x; }
 

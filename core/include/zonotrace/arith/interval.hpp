@@ -24,8 +24,11 @@
 //    sqrt([-1,4]) = [0,2], log([-1,1]) = [-inf, 0].
 //
 // Thread safety: a value type without shared state.
+#include <cmath>
 #include <iosfwd>
 #include <limits>
+
+#include "zonotrace/arith/rounding.hpp"
 
 namespace zonotrace {
 
@@ -34,12 +37,15 @@ class Interval {
   /// The point interval [0,0].
   constexpr Interval() noexcept : lo_(0.0), hi_(0.0) {}
   /// Point interval [x,x]; NaN gives entire; +inf gives [DBL_MAX, +inf], -inf [-inf, -DBL_MAX].
-  Interval(double x) noexcept;  // NOLINT(google-explicit-constructor): doubles promote freely
+  Interval(double x) noexcept  // NOLINT(google-explicit-constructor): doubles promote freely
+      : lo_(x), hi_(x) {
+    if (!std::isfinite(x)) setNonFinitePoint(x);
+  }
   /// [lo, hi]; NaN in either gives entire, lo > hi gives empty.
   Interval(double lo, double hi) noexcept;
 
-  static Interval empty() noexcept;
-  static Interval entire() noexcept;
+  static Interval empty() noexcept { return Interval(rounding::kInf, -rounding::kInf, Raw{}); }
+  static Interval entire() noexcept { return Interval(-rounding::kInf, rounding::kInf, Raw{}); }
   /// Constants that are not doubles (e.g. 0.1): use widen(Interval(0.1), 1) or hull().
 
   double lo() const noexcept { return lo_; }
@@ -66,9 +72,9 @@ class Interval {
   bool containsZero() const noexcept { return lo_ <= 0.0 && 0.0 <= hi_; }
 
   Interval operator-() const noexcept;
-  Interval& operator+=(const Interval& b) noexcept;
-  Interval& operator-=(const Interval& b) noexcept;
-  Interval& operator*=(const Interval& b) noexcept;
+  inline Interval& operator+=(const Interval& b) noexcept;
+  inline Interval& operator-=(const Interval& b) noexcept;
+  inline Interval& operator*=(const Interval& b) noexcept;
   Interval& operator/=(const Interval& b) noexcept;
 
   friend bool operator==(const Interval& a, const Interval& b) noexcept {
@@ -78,18 +84,57 @@ class Interval {
  private:
   struct Raw {};
   constexpr Interval(double lo, double hi, Raw) noexcept : lo_(lo), hi_(hi) {}
-  friend Interval makeIntervalUnchecked(double lo, double hi) noexcept;
+  void setNonFinitePoint(double x) noexcept;  // NaN, ±inf (see the constructor)
+  friend inline Interval makeIntervalUnchecked(double lo, double hi) noexcept;
   double lo_;
   double hi_;
 };
 
 /// Builds [lo, hi] turning NaN bounds into entire (used by the implementation).
-Interval makeIntervalUnchecked(double lo, double hi) noexcept;
+inline Interval makeIntervalUnchecked(double lo, double hi) noexcept {
+  if (std::isnan(lo) || std::isnan(hi)) return Interval::entire();
+  return Interval(lo, hi, Interval::Raw{});
+}
 
-Interval operator+(const Interval& a, const Interval& b) noexcept;
-Interval operator-(const Interval& a, const Interval& b) noexcept;
-Interval operator*(const Interval& a, const Interval& b) noexcept;
+// +, − and × are inline (they dominate the certificate's inner loops); the rest in interval.cpp.
+inline Interval operator+(const Interval& a, const Interval& b) noexcept {
+  if (a.isEmpty() || b.isEmpty()) return Interval::empty();
+  return makeIntervalUnchecked(rounding::addDown(a.lo(), b.lo()), rounding::addUp(a.hi(), b.hi()));
+}
+
+inline Interval operator-(const Interval& a, const Interval& b) noexcept {
+  if (a.isEmpty() || b.isEmpty()) return Interval::empty();
+  return makeIntervalUnchecked(rounding::subDown(a.lo(), b.hi()), rounding::subUp(a.hi(), b.lo()));
+}
+
+inline Interval operator*(const Interval& a, const Interval& b) noexcept {
+  namespace r = rounding;
+  if (a.isEmpty() || b.isEmpty()) return Interval::empty();
+  const double al = a.lo(), ah = a.hi(), bl = b.lo(), bh = b.hi();
+  // The nine sign cases (Moore): the extreme products are known from the signs, so two directed
+  // products suffice except when both intervals contain 0 in their interior.
+  if (al >= 0) {
+    if (bl >= 0) return makeIntervalUnchecked(r::mulDown(al, bl), r::mulUp(ah, bh));
+    if (bh <= 0) return makeIntervalUnchecked(r::mulDown(ah, bl), r::mulUp(al, bh));
+    return makeIntervalUnchecked(r::mulDown(ah, bl), r::mulUp(ah, bh));
+  }
+  if (ah <= 0) {
+    if (bl >= 0) return makeIntervalUnchecked(r::mulDown(al, bh), r::mulUp(ah, bl));
+    if (bh <= 0) return makeIntervalUnchecked(r::mulDown(ah, bh), r::mulUp(al, bl));
+    return makeIntervalUnchecked(r::mulDown(al, bh), r::mulUp(al, bl));
+  }
+  if (bl >= 0) return makeIntervalUnchecked(r::mulDown(al, bh), r::mulUp(ah, bh));
+  if (bh <= 0) return makeIntervalUnchecked(r::mulDown(ah, bl), r::mulUp(al, bl));
+  const double lo1 = r::mulDown(al, bh), lo2 = r::mulDown(ah, bl);
+  const double hi1 = r::mulUp(al, bl), hi2 = r::mulUp(ah, bh);
+  return makeIntervalUnchecked(lo1 < lo2 ? lo1 : lo2, hi1 > hi2 ? hi1 : hi2);
+}
+
 Interval operator/(const Interval& a, const Interval& b) noexcept;
+
+inline Interval& Interval::operator+=(const Interval& b) noexcept { return *this = *this + b; }
+inline Interval& Interval::operator-=(const Interval& b) noexcept { return *this = *this - b; }
+inline Interval& Interval::operator*=(const Interval& b) noexcept { return *this = *this * b; }
 
 Interval sqr(const Interval& x) noexcept;
 Interval sqrt(const Interval& x) noexcept;
