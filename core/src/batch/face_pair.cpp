@@ -366,6 +366,7 @@ FacePairRecord intersectFacePair(const model::Model& A, const model::Model& B, c
       const auto [pa, pb] = c.patchPairs[pairIndex];
       IntersectOptions po = options;
       po.pointLikePiecesAsPoints = false;  // pieces are joined across patches below (stitch)
+      po.splines = false;                  // ... so their splines would not survive the join
       po.timeLimit = timeShare;
       po.workBudget = workShare;
       const double started = elapsedNow();

@@ -383,4 +383,23 @@ Interval IntervalNet::weight(const Interval& u, const Interval& v) const {
   return w;
 }
 
+HomogeneousJet2 jetOver(const IntervalNet& net, const Interval& u, const Interval& v) {
+  HomogeneousJet2 sums = net.evaluate2(u, v);
+  if (!(u.lo() < u.hi() && v.lo() < v.hi())) return sums;
+  const HomogeneousJet2 cut = net.enclose2(u.lo(), u.hi(), v.lo(), v.hi());
+  const auto meet = [](std::array<Interval, 4>& a, const std::array<Interval, 4>& b) {
+    for (std::size_t c = 0; c < 4; ++c) {
+      const Interval both = intersect(a[c], b[c]);
+      a[c] = both.isEmpty() ? b[c] : both;
+    }
+  };
+  meet(sums.h, cut.h);
+  meet(sums.hu, cut.hu);
+  meet(sums.hv, cut.hv);
+  meet(sums.huu, cut.huu);
+  meet(sums.huv, cut.huv);
+  meet(sums.hvv, cut.hvv);
+  return sums;
+}
+
 }  // namespace zonotrace::certify

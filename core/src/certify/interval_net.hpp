@@ -64,4 +64,11 @@ class IntervalNet {
   std::vector<std::array<Interval, 4>> duu_, duv_, dvv_;
 };
 
+/// The homogeneous jet over U × V as the intersection of two enclosures: the cut net's hulls
+/// (enclose2: tight on large boxes; its rounding, amplified by 1/width² in the second
+/// differences, dominates on small ones) and the Bernstein sums over the intervals (evaluate2:
+/// overestimating by about Σ|coefficient|·degree·width, tight on small boxes). The Bernstein
+/// sums alone where U or V is a point.
+HomogeneousJet2 jetOver(const IntervalNet& net, const Interval& u, const Interval& v);
+
 }  // namespace zonotrace::certify

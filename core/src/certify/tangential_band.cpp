@@ -24,29 +24,6 @@ Vec3 cross3(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
 
-// Homogeneous jet over U × V: for a box, the intersection of two enclosures: the cut net's
-// hulls (tight on large boxes; its rounding, amplified by 1/width² in the second differences,
-// dominates on small ones) and the Bernstein sums over the intervals (overestimating by about
-// Σ|coefficient|·degree·width: tight on small boxes). Bernstein sums alone for a point.
-HomogeneousJet2 jetOver(const IntervalNet& net, const I& u, const I& v) {
-  HomogeneousJet2 sums = net.evaluate2(u, v);
-  if (!(u.lo() < u.hi() && v.lo() < v.hi())) return sums;
-  const HomogeneousJet2 cut = net.enclose2(u.lo(), u.hi(), v.lo(), v.hi());
-  const auto meet = [](std::array<I, 4>& a, const std::array<I, 4>& b) {
-    for (std::size_t c = 0; c < 4; ++c) {
-      const I both = intersect(a[c], b[c]);
-      a[c] = both.isEmpty() ? b[c] : both;
-    }
-  };
-  meet(sums.h, cut.h);
-  meet(sums.hu, cut.hu);
-  meet(sums.hv, cut.hv);
-  meet(sums.huu, cut.huu);
-  meet(sums.huv, cut.huv);
-  meet(sums.hvv, cut.hvv);
-  return sums;
-}
-
 // S and its first partials of a patch over a box from the homogeneous jet (w > 0 checked).
 bool cartesian(const HomogeneousJet2& j, V3& s, V3& su, V3& sv) {
   const I w = j.h[3];

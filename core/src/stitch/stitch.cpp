@@ -378,6 +378,10 @@ StitchResult stitch(std::vector<Piece> pieces, std::vector<IsolatedPoint> isolat
     ce.head = 2 * start + (startReversed ? 1 : 0);
     ce.allShort = isShort[start] != 0;
     IntersectionCurve cur = pieces[start].curve;
+    // A piece's spline belongs to its patch pair's parameters and its own polyline: a stitched
+    // curve has none (the face pair's curves are built from the joined polylines).
+    cur.spline = {};
+    cur.splineError.clear();
     if (startReversed) reverseCurve(cur);
     used[start] = 1;
     out.sources.push_back(pieces[start].source);

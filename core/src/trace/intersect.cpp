@@ -1110,8 +1110,17 @@ IntersectionResult intersect(const BezierPatch& a, const BezierPatch& b, const I
                   "precision cannot certify it", options.tolerance, floor, floor / kMinRelativeTolerance);
     throw std::invalid_argument(buf);
   }
+  const auto started = std::chrono::steady_clock::now();
   Tracer t(a, b, options);
   IntersectionResult r = t.run();
+  if (options.splines) {
+    trace::SplineOptions so = options.spline;
+    so.cancel = options.cancel;
+    if (options.timeLimit > 0)
+      so.deadline = started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                  std::chrono::duration<double>(options.timeLimit));
+    trace::buildSplines(a, b, r, so);
+  }
   if (const char* dir = std::getenv("ZT_DEBUG_DUMP"); dir && r.status != ResultStatus::Complete) {
     static std::atomic<int> n{0};
     nlohmann::json j = {{"name", "dump"}, {"tolerance", options.tolerance}, {"a", patchToJson(a)}, {"b", patchToJson(b)},

@@ -50,6 +50,7 @@
 #include "zonotrace/patch/bezier_patch.hpp"
 #include "zonotrace/result/intersection_result.hpp"
 #include "zonotrace/search/box_pair_search.hpp"
+#include "zonotrace/trace/curve_spline.hpp"
 
 namespace zonotrace {
 
@@ -79,6 +80,13 @@ struct IntersectOptions {
   /// where such a piece continues in the next patch) sets it false: the joined result keeps such
   /// pieces as curves (turning a joined curve into a point afterwards would not be re-proven).
   bool pointLikePiecesAsPoints = true;
+  /// Also give every curve as a certified C¹ cubic spline (trace/curve_spline.hpp): built after
+  /// the result is final, its time in stats.spline_seconds (and in stats.seconds). A curve
+  /// whose spline cannot be proven within `spline`'s limits has none and a reason
+  /// (IntersectionCurve::splineError); the result's status does not depend on it. The time
+  /// limit and the cancellation token also apply (their fields in `spline` are set from them).
+  bool splines = true;
+  trace::SplineOptions spline;
 };
 
 /// The tolerance floor, relative to the patches' size: below kMinRelativeTolerance × D (D the
