@@ -139,13 +139,14 @@ void writeResult(const PyResult& r, const std::string& path, std::optional<std::
 }
 
 PyResult intersectPatches(const BezierPatch& a, const BezierPatch& b, double tolerance, std::uint64_t budget,
-                          double timeout) {
+                          double timeout, bool splines) {
   if (budget == 0) throw std::invalid_argument("budget: must be at least 1");
   if (!(timeout >= 0)) throw std::invalid_argument("timeout: must be >= 0 seconds (0: none)");
   IntersectOptions opt;
   opt.tolerance = tolerance;
   opt.workBudget = budget;
   opt.timeLimit = timeout;
+  opt.splines = splines;
   PyResult r = runCancellable<PyResult>([&](const CancellationToken* token) {
     IntersectOptions o = opt;
     o.cancel = token;
@@ -323,7 +324,7 @@ NB_MODULE(_zonotrace, m) {
       .def("json", &resultJson, "indent"_a = -1)
       .def("write", &writeResult, "path"_a, "format"_a.none() = nb::none(), "with_surfaces"_a = false,
            "with_parameter_planes"_a = false);
-  m.def("intersect", &intersectPatches, "a"_a, "b"_a, "tolerance"_a, "budget"_a, "timeout"_a);
+  m.def("intersect", &intersectPatches, "a"_a, "b"_a, "tolerance"_a, "budget"_a, "timeout"_a, "splines"_a);
 
 #ifdef ZT_PY_HAVE_BATCH
   m.attr("have_batch") = true;

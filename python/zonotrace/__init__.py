@@ -26,7 +26,7 @@ import numpy as np
 from . import _zonotrace as _core
 
 __all__ = [
-    "BezierPatch", "Curve", "Result", "intersect", "load_case", "Model", "BatchRun", "batch",
+    "BezierPatch", "Curve", "Spline", "Result", "intersect", "load_case", "Model", "BatchRun", "batch",
     "DEFAULT_TOLERANCE", "DEFAULT_BUDGET", "MAX_DEGREE", "__version__",
 ]
 
@@ -124,10 +124,57 @@ class BezierPatch:
         return f"BezierPatch(degree={self.degree}, {kind})"
 
 
-class Curve:
-    """One intersection curve: matched vertices ``points[k]`` (3D), ``uv_a[k]`` (on A), ``st_b[k]`` (on B)."""
+class Spline:
+    """A curve's certified C¹ cubic Hermite spline over one parameter ``tau`` (cumulative chord
+    length), in 3D (``points``, ``tangents``), on A (``uv_a``, ``uv_a_tangents``) and on B
+    (``st_b``, ``st_b_tangents``), one row per knot; ``vertex[i]`` is the polyline vertex of knot i
+    (-1: inserted between vertices). Proven for every tau, not only at samples: (u,v), (s,t) in
+    [0,1]² and the 3D point within ``bound`` <= the tolerance of both surfaces
+    (tests/cases/FORMAT.md, "spline")."""
 
-    __slots__ = ("closed", "tangential", "ends", "points", "uv_a", "st_b", "_d")
+    __slots__ = ("tau", "points", "tangents", "uv_a", "uv_a_tangents", "st_b", "st_b_tangents", "vertex", "bound")
+
+    def __init__(self, d: Dict[str, Any]) -> None:
+        self.tau: np.ndarray = np.asarray(d["tau"], dtype=np.float64)
+        self.points: np.ndarray = np.asarray(d["points"], dtype=np.float64).reshape(-1, 3)
+        self.tangents: np.ndarray = np.asarray(d["tangents"], dtype=np.float64).reshape(-1, 3)
+        self.uv_a: np.ndarray = np.asarray(d["uv_a"], dtype=np.float64).reshape(-1, 2)
+        self.uv_a_tangents: np.ndarray = np.asarray(d["uv_a_tangents"], dtype=np.float64).reshape(-1, 2)
+        self.st_b: np.ndarray = np.asarray(d["st_b"], dtype=np.float64).reshape(-1, 2)
+        self.st_b_tangents: np.ndarray = np.asarray(d["st_b_tangents"], dtype=np.float64).reshape(-1, 2)
+        self.vertex: np.ndarray = np.asarray(d.get("vertex", [-1] * len(self.tau)), dtype=np.int64)
+        self.bound: float = float(d.get("bound", 0.0))
+
+    def evaluate(self, tau: Any) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(points, uv_a, st_b) at the parameters ``tau`` (clamped to the spline's range)."""
+        t = np.clip(np.atleast_1d(np.asarray(tau, dtype=np.float64)), self.tau[0], self.tau[-1])
+        if len(self.tau) == 1:
+            n = len(t)
+            return np.repeat(self.points, n, 0), np.repeat(self.uv_a, n, 0), np.repeat(self.st_b, n, 0)
+        i = np.clip(np.searchsorted(self.tau, t, side="right") - 1, 0, len(self.tau) - 2)
+        h = self.tau[i + 1] - self.tau[i]
+        x = np.clip((t - self.tau[i]) / h, 0.0, 1.0)[:, None]
+        h00, h10 = 2 * x**3 - 3 * x**2 + 1, x**3 - 2 * x**2 + x
+        h01, h11 = -2 * x**3 + 3 * x**2, x**3 - x**2
+        hh = h[:, None]
+
+        def f(v: np.ndarray, d: np.ndarray) -> np.ndarray:
+            return h00 * v[i] + h10 * hh * d[i] + h01 * v[i + 1] + h11 * hh * d[i + 1]
+
+        return f(self.points, self.tangents), f(self.uv_a, self.uv_a_tangents), f(self.st_b, self.st_b_tangents)
+
+    def __len__(self) -> int:
+        return max(len(self.tau) - 1, 0)
+
+    def __repr__(self) -> str:
+        return f"Spline({len(self)} segments, bound={self.bound:.3g})"
+
+
+class Curve:
+    """One intersection curve: matched vertices ``points[k]`` (3D), ``uv_a[k]`` (on A), ``st_b[k]`` (on B);
+    ``spline`` the certified spline (None when not built or not proven: then ``spline_error`` says why)."""
+
+    __slots__ = ("closed", "tangential", "ends", "points", "uv_a", "st_b", "spline", "spline_error", "_d")
 
     def __init__(self, d: Dict[str, Any]) -> None:
         self._d = d
@@ -137,6 +184,8 @@ class Curve:
         self.points: np.ndarray = np.asarray(d.get("points", []), dtype=np.float64).reshape(-1, 3)
         self.uv_a: np.ndarray = np.asarray(d.get("uv_a", []), dtype=np.float64).reshape(-1, 2)
         self.st_b: np.ndarray = np.asarray(d.get("st_b", []), dtype=np.float64).reshape(-1, 2)
+        self.spline: Optional[Spline] = Spline(d["spline"]) if "spline" in d else None
+        self.spline_error: str = str(d.get("spline_error", ""))
 
     def to_dict(self) -> Dict[str, Any]:
         return self._d
@@ -246,14 +295,15 @@ def _patch(x: Any, name: str) -> "_core.Patch":
 
 def intersect(a: Union[BezierPatch, Dict[str, Any]], b: Union[BezierPatch, Dict[str, Any]], *,
               tolerance: float = DEFAULT_TOLERANCE, budget: int = DEFAULT_BUDGET,
-              timeout: Optional[float] = None) -> Result:
+              timeout: Optional[float] = None, splines: bool = True) -> Result:
     """Intersects patch ``a`` (parameters u,v) with patch ``b`` (s,t), as ``zonotrace intersect``.
 
     ``tolerance``: absolute 3D distance (every vertex within it of both surfaces; at least 1e-13 ×
     the patches' size). ``budget``: work units (box pairs tested and root-isolation steps); when
     they run out the result is ``incomplete`` with the undecided boxes. ``timeout``: seconds of
     wall clock (None: none), then ``incomplete`` ("time limit"). The GIL is released while the core
-    runs; Ctrl-C (KeyboardInterrupt) cancels the call.
+    runs; Ctrl-C (KeyboardInterrupt) cancels the call. ``splines``: also each curve as a certified
+    spline (``Curve.spline``; off: ``zonotrace intersect --no-splines``).
     """
     tol = _number(tolerance, "tolerance")
     if tol <= 0:
@@ -262,7 +312,7 @@ def intersect(a: Union[BezierPatch, Dict[str, Any]], b: Union[BezierPatch, Dict[
     t = 0.0 if timeout is None else _number(timeout, "timeout")
     if timeout is not None and t <= 0:
         raise ValueError(f"timeout: must be > 0 seconds (None: no limit), got {timeout!r}")
-    return Result(_core.intersect(_patch(a, "a"), _patch(b, "b"), tol, n, t))
+    return Result(_core.intersect(_patch(a, "a"), _patch(b, "b"), tol, n, t, bool(splines)))
 
 
 def load_case(path: Union[str, os.PathLike]) -> Tuple[BezierPatch, BezierPatch, float]:

@@ -31,14 +31,30 @@ class BezierPatch:
     def is_rational(self) -> bool: ...
     def evaluate(self, u: float, v: float) -> npt.NDArray[np.float64]: ...
 
+class Spline:
+    """A certified C1 cubic Hermite spline over tau, one row per knot (FORMAT.md "spline")."""
+    tau: npt.NDArray[np.float64]
+    points: npt.NDArray[np.float64]
+    tangents: npt.NDArray[np.float64]
+    uv_a: npt.NDArray[np.float64]
+    uv_a_tangents: npt.NDArray[np.float64]
+    st_b: npt.NDArray[np.float64]
+    st_b_tangents: npt.NDArray[np.float64]
+    vertex: npt.NDArray[np.int64]
+    bound: float
+    def evaluate(self, tau: Any) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def __len__(self) -> int: ...
+
 class Curve:
-    """Matched vertices: points[k] (3D), uv_a[k] on A, st_b[k] on B."""
+    """Matched vertices: points[k] (3D), uv_a[k] on A, st_b[k] on B; spline (or None and spline_error)."""
     closed: bool
     tangential: bool
     ends: List[str]
     points: npt.NDArray[np.float64]
     uv_a: npt.NDArray[np.float64]
     st_b: npt.NDArray[np.float64]
+    spline: Optional[Spline]
+    spline_error: str
     def to_dict(self) -> Dict[str, Any]: ...
     def __len__(self) -> int: ...
 
@@ -67,7 +83,7 @@ class Result:
               with_parameter_planes: bool = False) -> None: ...
 
 def intersect(a: PatchLike, b: PatchLike, *, tolerance: float = ..., budget: int = ...,
-              timeout: Optional[float] = None) -> Result:
+              timeout: Optional[float] = None, splines: bool = True) -> Result:
     """Every intersection curve of a and b (GIL released; Ctrl-C cancels). ValueError names a bad field."""
     ...
 

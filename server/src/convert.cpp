@@ -138,6 +138,11 @@ ValidatedRequest validateRequest(const v1::IntersectRequest& request, const Limi
   }
   v.withSurfaces = o.with_surfaces();
   v.withParameterPlanes = o.with_parameter_planes();
+  v.splines = !o.skip_splines();
+  if (o.spline_samples() > 256)
+    fail(grpc::StatusCode::INVALID_ARGUMENT, "options.spline_samples",
+         "at most 256 points per segment, got " + std::to_string(o.spline_samples()));
+  if (o.spline_samples() > 0) v.splineSamples = static_cast<int>(o.spline_samples());
   return v;
 }
 
@@ -162,6 +167,20 @@ void resultToProto(const IntersectionResult& r, v1::Result* out) {
     putPoints2(c.uvA, m->mutable_uv_a());
     putPoints2(c.stB, m->mutable_st_b());
     for (const auto& e : c.ends) m->add_ends(e);
+    if (!c.spline.empty()) {
+      const CurveSpline& sp = c.spline;
+      v1::CurveSpline* ms = m->mutable_spline();
+      ms->mutable_tau()->Add(sp.tau.begin(), sp.tau.end());
+      putPoints3(sp.points, ms->mutable_points());
+      putPoints3(sp.tangents, ms->mutable_tangents());
+      putPoints2(sp.uvA, ms->mutable_uv_a());
+      putPoints2(sp.uvATangents, ms->mutable_uv_a_tangents());
+      putPoints2(sp.stB, ms->mutable_st_b());
+      putPoints2(sp.stBTangents, ms->mutable_st_b_tangents());
+      for (long long k : sp.vertex) ms->add_vertex(k);
+      ms->set_bound(sp.bound);
+    }
+    m->set_spline_error(c.splineError);
   }
   for (const auto& p : r.isolatedPoints) {
     v1::IsolatedPoint* m = out->add_isolated_points();
@@ -185,6 +204,8 @@ void resultToProto(const IntersectionResult& r, v1::Result* out) {
   s->set_box_pairs_pruned(r.stats.boxPairsPruned);
   s->set_leaves(r.stats.leaves);
   s->set_seconds(r.stats.seconds);
+  s->set_spline_seconds(r.stats.splineSeconds);
+  s->set_spline_segments(r.stats.splineSegments);
 }
 
 bool ioFormat(v1::OutputFormat format, io::OutputFormat* out) {

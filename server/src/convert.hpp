@@ -49,6 +49,8 @@ struct ValidatedRequest {
   std::vector<v1::OutputFormat> formats;  ///< de-duplicated, request order
   bool withSurfaces = false;
   bool withParameterPlanes = false;
+  bool splines = true;
+  int splineSamples = 16;
 };
 
 /// Validates shapes, limits and numbers. Throws RequestError (INVALID_ARGUMENT naming the field,

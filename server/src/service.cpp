@@ -505,6 +505,7 @@ grpc::Status IntersectorService::process(grpc::CallbackServerContext* context, c
     options.tolerance = v.tolerance;
     options.workBudget = v.workBudget;
     options.cancel = &token;
+    options.splines = v.splines;
     result = intersect(v.a, v.b, options);
   } catch (const std::bad_alloc&) {
     return {grpc::StatusCode::RESOURCE_EXHAUSTED, "out of memory while intersecting; lower options.work_budget"};
@@ -525,6 +526,7 @@ grpc::Status IntersectorService::process(grpc::CallbackServerContext* context, c
     io::WriteOptions wo;
     wo.withSurfaces = v.withSurfaces;
     wo.withParameterPlanes = v.withParameterPlanes;
+    wo.splineSamples = v.splineSamples;
     wo.a = &v.a;
     wo.b = &v.b;
     wo.jsonIndent = -1;

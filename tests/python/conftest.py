@@ -17,7 +17,7 @@ SCREW_T = [0.9444958633781813, -0.3185433245058237, 0.08035990588771037, 2.1, 0.
            0.9418273952713629, -0.08584977344292881, 1.3, -0.04833828860589183, 0.1071975182974745,
            0.9930619829222727, 3.7]
 # Fields that are wall-clock measurements, not answers.
-TIMING = {"seconds", "pair_seconds", "peak_rss_mb"}
+TIMING = {"seconds", "spline_seconds", "pair_seconds", "peak_rss_mb"}
 
 
 def strip_timing(x):

@@ -26,6 +26,8 @@ struct IntersectArgs {
   std::string output;
   bool withSurfaces = false;
   bool withParameterPlanes = false;
+  bool noSplines = false;
+  int splineSamples = 16;
 };
 
 void runIntersect(const IntersectArgs& args) {
@@ -50,6 +52,7 @@ void runIntersect(const IntersectArgs& args) {
   IntersectOptions opt;
   opt.tolerance = tolerance;
   opt.workBudget = args.budget;
+  opt.splines = !args.noSplines;
   const IntersectionResult r = intersect(a, b, opt);
 
   const io::OutputFormat format = !args.format.empty() ? io::formatFromString(args.format)
@@ -60,6 +63,7 @@ void runIntersect(const IntersectArgs& args) {
   wo.b = &b;
   wo.withSurfaces = args.withSurfaces;
   wo.withParameterPlanes = args.withParameterPlanes;
+  wo.splineSamples = args.splineSamples;
   wo.jsonIndent = 1;
   if (format == io::OutputFormat::Vtm) {
     // The picture of what the pruning kept: the search's leaves at its default leaf size.
@@ -112,6 +116,12 @@ void addIntersectCommand(CLI::App& app, int& exitCode) {
                   "parameter planes, search leaves; needs -o). Default: from the -o extension, else json")
       ->check(CLI::IsMember({"json", "gltf", "glb", "vtp", "vtm"}));
   cmd->add_option("-o,--output", args->output, "write the result to this file instead of standard output");
+  cmd->add_flag("--no-splines", args->noSplines,
+                "do not build the curves' certified splines (JSON key \"spline\": a C1 cubic Hermite spline per\n"
+                "curve in 3D and both parameter planes, proven within the tolerance of both surfaces everywhere)");
+  cmd->add_option("--spline-samples", args->splineSamples,
+                  "glTF / vtm: points per spline segment drawn (0: glTF draws no spline; default 16)")
+      ->check(CLI::Range(0, 256));
   cmd->add_flag("--with-surfaces", args->withSurfaces, "glTF: include both patches as triangle meshes");
   cmd->add_flag("--with-parameter-planes", args->withParameterPlanes,
                 "glTF: draw both parameter planes with their curves beside the model");

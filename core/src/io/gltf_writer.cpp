@@ -78,6 +78,24 @@ void writeGltf(const IntersectionResult& r, const WriteOptions& options, bool bi
     }
     root.children.push_back(b.addNode(std::move(node)));
   }
+  // The certified splines, sampled (WriteOptions::splineSamples per segment; the polyline nodes
+  // above stay the traced vertices).
+  for (std::size_t i = 0; options.splineSamples > 0 && i < r.curves.size(); ++i) {
+    const CurveSpline& sp = r.curves[i].spline;
+    if (sp.segments() == 0) continue;
+    IntersectionCurve sampled;  // open: a closed spline's last sample is its first
+    for (const SplinePoint& p : sampleSpline(sp, options.splineSamples)) {
+      sampled.points.push_back(p.point);
+      sampled.uvA.push_back(p.uvA);
+      sampled.stB.push_back(p.stB);
+    }
+    tinygltf::Node node;
+    node.name = "curve " + std::to_string(i) + " spline";
+    node.extras = toValue({{"curve", i}, {"segments", sp.segments()}, {"samples_per_segment", options.splineSamples},
+                           {"bound", sp.bound}});
+    node.mesh = b.addMesh(node.name, {curvePrimitive(b, sampled, origin, curveMaterial)});
+    root.children.push_back(b.addNode(std::move(node)));
+  }
   for (std::size_t i = 0; i < r.isolatedPoints.size(); ++i) {
     tinygltf::Node node;
     node.name = "isolated point " + std::to_string(i);

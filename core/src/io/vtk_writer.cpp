@@ -20,7 +20,9 @@
 #include <vtkXMLMultiBlockDataWriter.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <algorithm>
 #include <cstring>
+#include <initializer_list>
 #include <ostream>
 
 #include "vtk_support.hpp"
@@ -42,7 +44,15 @@ std::string vtkErrorText(unsigned long code) {
   }
 }
 
-enum Kind : char { kCurve = 0, kIsolatedPoint = 1, kOverlapBoundary = 2, kOutline = 3, kUnresolvedBox = 4 };
+enum Kind : char {
+  kCurve = 0,
+  kIsolatedPoint = 1,
+  kOverlapBoundary = 2,
+  kOutline = 3,
+  kUnresolvedBox = 4,
+  kSplineSamples = 5,
+  kSplineKnot = 6
+};
 
 void addString(vtkFieldData* fd, const char* name, const std::string& value) {
   auto a = named<vtkStringArray>(name);
@@ -181,6 +191,77 @@ vtkSmartPointer<vtkPolyData> curvesPolyData(const IntersectionResult& r) {
   pd->GetCellData()->AddArray(concat(itemV, itemL));
   pd->GetCellData()->AddArray(concat(endsV, endsL));
   addResultFieldData(pd, r);
+  return pd;
+}
+
+/// The splines block (write.hpp): the knots as vertex cells with the whole spline data, the
+/// spline sampled as one polyline cell per curve. Null when no curve has a spline.
+vtkSmartPointer<vtkPolyData> splinesPolyData(const IntersectionResult& r, int samplesPerSegment) {
+  bool any = false;
+  for (const auto& c : r.curves) any = any || !c.spline.empty();
+  if (!any) return nullptr;
+  auto pd = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  auto uvA = named<vtkDoubleArray>("uv_a", 2), stB = named<vtkDoubleArray>("st_b", 2);
+  auto tau = named<vtkDoubleArray>("tau"), tangent = named<vtkDoubleArray>("tangent", 3);
+  auto uvAT = named<vtkDoubleArray>("uv_a_tangent", 2), stBT = named<vtkDoubleArray>("st_b_tangent", 2);
+  auto curveId = named<vtkIntArray>("curve_id"), vertex = named<vtkIntArray>("vertex");
+  auto bound = named<vtkDoubleArray>("bound");
+  vtkNew<vtkCellArray> lines, verts;
+  auto kindV = named<vtkCharArray>("kind"), kindL = named<vtkCharArray>("kind");
+  auto itemV = named<vtkIntArray>("item_id"), itemL = named<vtkIntArray>("item_id");
+  const auto add = [&](const Point3& p, const Point2& a, const Point2& b, double t, const Point3& dp,
+                       const Point2& da, const Point2& db, int curve, long long v) {
+    const vtkIdType id = points->InsertNextPoint(p.data());
+    uvA->InsertNextTuple(a.data());
+    stB->InsertNextTuple(b.data());
+    tau->InsertNextValue(t);
+    tangent->InsertNextTuple(dp.data());
+    uvAT->InsertNextTuple(da.data());
+    stBT->InsertNextTuple(db.data());
+    curveId->InsertNextValue(curve);
+    vertex->InsertNextValue(static_cast<int>(v));
+    return id;
+  };
+  for (std::size_t i = 0; i < r.curves.size(); ++i) {
+    const CurveSpline& s = r.curves[i].spline;
+    bound->InsertNextValue(s.bound);
+    if (s.empty()) continue;
+    const int ci = static_cast<int>(i);
+    for (std::size_t k = 0; k < s.tau.size(); ++k) {
+      const vtkIdType id = add(s.points[k], s.uvA[k], s.stB[k], s.tau[k], s.tangents[k], s.uvATangents[k],
+                               s.stBTangents[k], ci, s.vertex[k]);
+      verts->InsertNextCell(1, &id);
+      kindV->InsertNextValue(kSplineKnot);
+      itemV->InsertNextValue(ci);
+    }
+    const int per = std::max(samplesPerSegment, 1);
+    const std::vector<SplinePoint> pts = sampleSpline(s, per);
+    const vtkIdType first = points->GetNumberOfPoints();
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const std::size_t seg = std::min(k / static_cast<std::size_t>(per), s.segments() == 0 ? 0 : s.segments() - 1);
+      const double t = s.segments() == 0 ? s.tau[0]
+                                         : s.tau[seg] + (s.tau[seg + 1] - s.tau[seg]) *
+                                                            (static_cast<double>(k) / per - static_cast<double>(seg));
+      add(pts[k].point, pts[k].uvA, pts[k].stB, t, {0, 0, 0}, {0, 0}, {0, 0}, ci, -1);
+    }
+    if (!insertPolyline(lines, first, static_cast<vtkIdType>(pts.size()), false)) continue;
+    kindL->InsertNextValue(kSplineSamples);
+    itemL->InsertNextValue(ci);
+  }
+  pd->SetPoints(points);
+  pd->SetVerts(verts);
+  pd->SetLines(lines);
+  for (vtkDataArray* a : std::initializer_list<vtkDataArray*>{uvA, stB, tau, tangent, uvAT, stBT, curveId, vertex})
+    pd->GetPointData()->AddArray(a);
+  for (vtkIdType k = 0; k < kindL->GetNumberOfTuples(); ++k) {
+    kindV->InsertNextValue(kindL->GetValue(k));
+    itemV->InsertNextValue(itemL->GetValue(k));
+  }
+  pd->GetCellData()->AddArray(kindV);
+  pd->GetCellData()->AddArray(itemV);
+  pd->GetFieldData()->AddArray(bound);
   return pd;
 }
 
@@ -334,6 +415,7 @@ void writeVtmDirect(const IntersectionResult& r, const WriteOptions& options, co
   if (options.b) setBlock(mb, index++, surfacePolyData(*options.b, options, "st_b"), "surface_b");
   setBlock(mb, index++, parameterPlanePolyData(r, 0), "parameter_plane_a");
   setBlock(mb, index++, parameterPlanePolyData(r, 1), "parameter_plane_b");
+  if (auto sp = splinesPolyData(r, options.splineSamples)) setBlock(mb, index++, sp, "splines");
   if (!options.searchLeaves.empty()) {
     vtkNew<vtkMultiBlockDataSet> leaves;
     setBlock(leaves, 0, leavesPolyData(options.searchLeaves, 0), "a");

@@ -15,6 +15,11 @@
 //        LINE_LOOP for closed curves, LINE_STRIP for open ones (POINTS for a curve of one vertex),
 //        attributes POSITION (float32 VEC3, with min/max), _UV_A and _ST_B (float32 VEC2: (u,v) on A
 //        and (s,t) on B of the same vertex). Node extras: closed, tangential, ends, vertices.
+//     "curve K spline" (curves with a certified spline, WriteOptions::splineSamples > 0) — the
+//        spline sampled at splineSamples points per segment (x = k/n on each, then the last knot),
+//        one LINE_STRIP with POSITION, _UV_A, _ST_B (a closed curve's last sample is its first);
+//        node extras: curve, segments, samples_per_segment, bound. The curve nodes above stay the
+//        traced polyline vertices.
 //     "isolated point K" — a POINTS primitive with POSITION, _UV_A, _ST_B.
 //     "patch A", "patch B" (withSurfaces, needs options.a / options.b) — TRIANGLES with POSITION,
 //        NORMAL (unit, from S_u × S_v), _UV_A resp. _ST_B and indices; material "patch A" (blue) /
@@ -42,6 +47,13 @@
 //                         (closed polylines, kind 2), the unit square outline (kind 3); point
 //                         data curve_id, cell data kind/item_id as in curves
 //     parameter_plane_b — the same in (s,t,0)
+//     splines           — (only when some curve has a spline) each certified spline twice: sampled
+//                         (WriteOptions::splineSamples points per segment, ≥ 1 here) as one
+//                         polyline cell (kind 5), and its knots as vertex cells (kind 6) carrying the
+//                         whole spline exactly. Point data: uv_a, st_b, tau (double), curve_id,
+//                         tangent (3), uv_a_tangent, st_b_tangent (2; zero on samples), vertex (the
+//                         polyline vertex of a knot, -1 for an interior knot or a sample); cell data
+//                         kind, item_id (the curve); field data bound (per curve, in order).
 //     search_leaves     — (only when options.searchLeaves is not empty) a multiblock of two
 //                         polydata, "a" and "b": the kept box pairs as quads, A's boxes in
 //                         (u,v,0), B's in (s,t,0); cell data pair_id (index in searchLeaves)
@@ -97,6 +109,9 @@ struct WriteOptions {
   double tolerance = 0.0;
   /// Segments per parameter direction of a tessellated patch are capped at this (>= 1).
   int maxSegments = 96;
+  /// Points per segment at which glTF and vtm draw the certified splines (0: glTF draws none;
+  /// vtm still writes the knots). Display only: the spline data is exact in JSON, vtm and proto.
+  int splineSamples = 16;
   /// JSON indent (json and the .gltf text); -1 writes one line.
   int jsonIndent = 2;
 };
