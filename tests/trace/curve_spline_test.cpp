@@ -226,8 +226,12 @@ TEST(CurveSpline, CertifierRejectsMutatedSplines) {
       const bool wrong = d.outside || d.mapped > tol;
       anyWrong = anyWrong || wrong;
       const zt::trace::SegmentCertificate sc = zt::trace::certifySegment(sb.c.a, sb.c.b, s, k, tol);
-      if (wrong) EXPECT_FALSE(sc.proven) << m.name << ": segment " << k << " deviates " << d.mapped / tol << " tol";
-      if (sc.proven) EXPECT_LE(std::max(sc.boundA, sc.boundB), tol);
+      if (wrong) {
+        EXPECT_FALSE(sc.proven) << m.name << ": segment " << k << " deviates " << d.mapped / tol << " tol";
+      }
+      if (sc.proven) {
+        EXPECT_LE(std::max(sc.boundA, sc.boundB), tol);
+      }
     }
     EXPECT_TRUE(anyWrong) << m.name << ": the mutation should make a segment wrong";
   }

@@ -300,30 +300,47 @@ class SplineBuilder {
       pts_.push_back(cp);
     }
     knot_.resize(pts_.size());
+    // Candidate knots: positions more than kSame from the previous candidate and from the end
+    // (a vertex repeated up to rounding, e.g. a march's last step onto a domain edge, is the
+    // same point for the spline: a knot there would have a segment of zero length).
+    const std::size_t last = pts_.size() - 1;
+    cand_.push_back(0);
+    for (std::size_t k = 1; k < last; ++k)
+      if (pts_[k].tau - pts_[cand_.back()].tau > same() && pts_[last].tau - pts_[k].tau > same()) cand_.push_back(k);
+    if (last > 0) cand_.push_back(last);
   }
 
   // Builds into `out`; returns false with `why` set when the curve cannot be certified.
   bool build(CurveSpline& out, std::string& why) {
     const std::size_t last = pts_.size() - 1;
-    if (pts_.size() == 1 || !(pts_[last].tau > 0)) {  // a point: one knot, no segment
-      const Knot k = knotAt(0);
+    if (pts_.size() == 1 || !(pts_[last].tau > same())) {  // a point: one knot, no segment
+      Knot k = knotAt(0);
+      k.dp = {0, 0, 0};
+      k.da = k.db = {0, 0};
+      // The constant "segment" k..k (h = 0) proves the point itself (its clamped parameters).
+      const SegmentCertificate sc = certifyKnots(A_, B_, k, k, tol_, opt_.maxSubintervals);
+      work_ += static_cast<std::size_t>(sc.subintervals);
+      if (!sc.proven) {
+        why = "the single knot is not within the tolerance (" + sc.why + ")";
+        return false;
+      }
       push(out, k);
-      out.tangents[0] = {0, 0, 0};
-      out.uvATangents[0] = out.stBTangents[0] = {0, 0};
+      out.bound = std::max(sc.boundA, sc.boundB);
       return true;
     }
     push(out, knotAt(0));
+    // Greedy over the candidate knots (indices into cand_).
+    const std::size_t lastC = cand_.size() - 1;
     std::size_t i = 0;
-    while (i < last) {
+    while (i < lastC) {
       if (expired()) {
         why = opt_.cancel && opt_.cancel->isCancelled() ? "not built: cancelled" : "not built: time limit";
         return false;
       }
-      const std::size_t first = nextDistinct(i);
-      std::size_t j = chooseEnd(i, first);
+      std::size_t j = chooseEnd(i);
       for (;;) {
-        const Knot& k0 = knotAt(i);
-        const Knot& k1 = knotAt(j);
+        const Knot& k0 = knotAt(cand_[i]);
+        const Knot& k1 = knotAt(cand_[j]);
         const SegmentCertificate sc = certifyKnots(A_, B_, k0, k1, tol_, opt_.maxSubintervals);
         work_ += static_cast<std::size_t>(sc.subintervals);
         if (sc.proven) {
@@ -331,7 +348,7 @@ class SplineBuilder {
           push(out, k1);
           break;
         }
-        if (j == first) {  // one chord: interior knots
+        if (j == i + 1) {  // one chord: interior knots
           std::vector<Knot> inner;
           if (!insert(k0, k1, 1, inner, why)) {
             why = "segment from vertex " + std::to_string(k0.vertex) + " to " + std::to_string(k1.vertex) +
@@ -341,10 +358,7 @@ class SplineBuilder {
           for (const Knot& k : inner) push(out, k);
           break;
         }
-        // Halve toward i (in vertices), keeping at least one chord.
-        std::size_t mid = i + (j - i) / 2;
-        j = std::max(first, mid);
-        while (j < last && !(pts_[j].tau > pts_[i].tau)) ++j;
+        j = i + (j - i) / 2;  // halve toward i, keeping at least one chord
       }
       i = j;
     }
@@ -371,12 +385,9 @@ class SplineBuilder {
     s.vertex.push_back(k.vertex);
   }
 
-  // The next sequence position after i with a larger τ (zero-length chords are no segments).
-  std::size_t nextDistinct(std::size_t i) const {
-    std::size_t j = i + 1;
-    while (j + 1 < pts_.size() && !(pts_[j].tau > pts_[i].tau)) ++j;
-    return j;
-  }
+  // Points of the polyline closer than this along it are one point for the spline (a choice of
+  // knots, not a bound: the certificate covers whatever the knots are).
+  double same() const { return 1e-3 * tol_; }
 
   // Neighbours with distinct τ for the three-point rule (wrapping around a closed curve).
   std::optional<CurvePoint> neighbour(std::size_t k, int dir) const {
@@ -400,7 +411,7 @@ class SplineBuilder {
       }
       CurvePoint cp = pts_[static_cast<std::size_t>(m)];
       cp.tau += shift;
-      if (cp.tau != pts_[k].tau) return cp;
+      if (std::fabs(cp.tau - pts_[k].tau) > same()) return cp;
     }
     return std::nullopt;
   }
@@ -447,6 +458,23 @@ class SplineBuilder {
     return k;
   }
 
+  // A knot's parameter on a domain edge (0 or 1): the parameter spline must not leave [0,1]
+  // on the sides where it has segments, so a derivative component pointing out there is zero
+  // (on both sides: the curve runs along or touches the edge; after it only: it may enter, not
+  // leave; before it only: it may arrive from inside). Least squares gives ~1e-17 instead of 0
+  // along an edge, which would put the cubic a rounding outside.
+  static void stayInside(Knot& k, bool before, bool after) {
+    const std::array<std::pair<const Point2*, Point2*>, 2> params{{{&k.a, &k.da}, {&k.b, &k.db}}};
+    for (const auto& [value, deriv] : params)
+      for (std::size_t c = 0; c < 2; ++c) {
+        const double x = (*value)[c];
+        double& d = (*deriv)[c];
+        const double out = x == 0.0 ? -d : x == 1.0 ? d : 0.0;  // > 0: pointing out as τ grows
+        if (out > 0 && after) d = 0;
+        if (out < 0 && before) d = 0;
+      }
+  }
+
   static Knot chordRule(Knot k, const CurvePoint& p0, const CurvePoint& p1) {
     const double h = p1.tau - p0.tau;
     for (std::size_t c = 0; c < 3; ++c) k.dp[c] = (p1.p[c] - p0.p[c]) / h;
@@ -476,6 +504,7 @@ class SplineBuilder {
         Vec3 dir = (after ? after->p : pts_[k].p) - (before ? before->p : pts_[k].p);
         Knot kn = derivatives(pts_[k], dir, before, after);
         kn.vertex = static_cast<long long>(seq_[k]);
+        stayInside(kn, k > 0 || c_.closed, k < last || c_.closed);
         knot_[k] = kn;
       }
     }
@@ -499,29 +528,29 @@ class SplineBuilder {
     return true;
   }
 
-  // The greedy end: the farthest position whose segment looks good (doubling, then bisection).
-  std::size_t chooseEnd(std::size_t i, std::size_t first) {
-    const std::size_t last = pts_.size() - 1;
-    if (!looksGood(i, first)) return first;
-    std::size_t good = first, bad = last + 1;
-    for (std::size_t step = 2; good < last; step *= 2) {
+  // The greedy end: the farthest candidate whose segment looks good (doubling, then bisection).
+  std::size_t chooseEnd(std::size_t i) {
+    const std::size_t last = cand_.size() - 1;
+    const auto good = [&](std::size_t j) { return looksGood(cand_[i], cand_[j]); };
+    if (!good(i + 1)) return i + 1;
+    std::size_t ok = i + 1, bad = last + 1;
+    for (std::size_t step = 2; ok < last; step *= 2) {
       const std::size_t j = std::min(last, i + step);
-      if (j <= good) continue;
-      if (looksGood(i, j)) {
-        good = j;
+      if (good(j)) {
+        ok = j;
       } else {
         bad = j;
         break;
       }
     }
-    while (bad - good > 1) {
-      const std::size_t j = good + (bad - good) / 2;
-      if (looksGood(i, j))
-        good = j;
+    while (bad - ok > 1) {
+      const std::size_t j = ok + (bad - ok) / 2;
+      if (good(j))
+        ok = j;
       else
         bad = j;
     }
-    return good;
+    return ok;
   }
 
   // Interior knots between k0 and k1 (recursively halved): appends the knots after k0 up to
@@ -554,7 +583,8 @@ class SplineBuilder {
     m.a = {r.q[0], r.q[1]};
     m.b = {r.q[2], r.q[3]};
     const CurvePoint c0{k0.tau, k0.p, k0.a, k0.b}, c1{k1.tau, k1.p, k1.a, k1.b};
-    const Knot km = derivatives(m, chord, c0, c1);
+    Knot km = derivatives(m, chord, c0, c1);
+    stayInside(km, true, true);
     for (const auto& [s0, s1] : {std::pair<const Knot*, const Knot*>{&k0, &km}, {&km, &k1}}) {
       const SegmentCertificate sc = certifyKnots(A_, B_, *s0, *s1, tol_, opt_.maxSubintervals);
       work_ += static_cast<std::size_t>(sc.subintervals);
@@ -576,6 +606,7 @@ class SplineBuilder {
   std::vector<std::size_t> seq_;  // polyline vertex of each sequence position
   std::vector<CurvePoint> pts_;
   std::vector<std::optional<Knot>> knot_;
+  std::vector<std::size_t> cand_;  // positions that may be knots (increasing)
   std::size_t work_ = 0;
   double bound_ = 0;
 };

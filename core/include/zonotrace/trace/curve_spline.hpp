@@ -27,6 +27,9 @@
 //    parabola through the knot and its two neighbouring polyline points (one-sided at an end:
 //    the parabola through the end and the next two; the chord for a two-vertex curve).
 //    Either rule gives C' and (a', b') from the same data, so S_A∘a and C move at one speed.
+//    A parameter on a domain edge (0 or 1) gets its derivative component zeroed where it would
+//    point out of [0,1] on a side of the knot that has a segment (a curve along an edge; an end
+//    entering or leaving keeps it). Knot parameters off [0,1] by rounding are clamped.
 //  * Knot selection: from each knot the segment is extended greedily over as many vertices as
 //    a sampled estimate allows (|C − S(a)| at a few points ≤ tolerance/2: a choice of work only),
 //    then certified; a segment that fails is halved (toward its first knot) until it is one

@@ -86,7 +86,7 @@ struct IntersectOptions {
   /// (IntersectionCurve::splineError); the result's status does not depend on it. The time
   /// limit and the cancellation token also apply (their fields in `spline` are set from them).
   bool splines = true;
-  trace::SplineOptions spline;
+  trace::SplineOptions spline = {};
 };
 
 /// The tolerance floor, relative to the patches' size: below kMinRelativeTolerance × D (D the
