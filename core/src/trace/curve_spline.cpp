@@ -5,6 +5,9 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <vector>
 
@@ -121,14 +124,28 @@ struct SurfaceOutcome {
 
 // The certificate of curve_spline.hpp for one surface: |C(x) − S(a(x))| ≤ tol and a(x) ∈ [0,1]²
 // for every x ∈ [0,1], by bisection of [0,1] with the second-order Taylor form per sub-interval.
+//
+// Work: the point part (G, G' at the centre) is one Bernstein evaluation; the remainder needs
+// the jets over a box (the net cut to the box, enclose2), about ten times as much. An enclosure
+// of G'' (and the box's minimum weight) over an interval is also one over each sub-interval,
+// so only the segment's whole interval computes its own: the sub-intervals reuse it (halving
+// the radius quarters the remainder; a second enclosure per level would only halve its width,
+// measured: 2× slower overall).
 SurfaceOutcome certifySurface(const certify::IntervalNet& net, const SegmentPolys& P, double tol, int maxSub) {
   SurfaceOutcome out;
   constexpr double kMinWidth = 0x1p-30;  // a sub-interval this narrow that fails is a failure
-  std::vector<std::array<double, 2>> stack{{0.0, 1.0}};
+  struct Item {
+    double l, r;
+    bool inherited = false;  // gdd and wlo hold over [l, r] (from an ancestor)
+    IV<3> gdd{};
+    double wlo = 0;
+  };
+  std::vector<Item> stack{{0.0, 1.0}};
   const I two(2.0), half(0.5);
   while (!stack.empty()) {
-    const auto [l, r] = stack.back();
+    Item it = stack.back();
     stack.pop_back();
+    const double l = it.l, r = it.r;
     if (out.used >= maxSub) {
       out.why = "sub-interval limit reached";
       return out;
@@ -142,49 +159,67 @@ SurfaceOutcome certifySurface(const certify::IntervalNet& net, const SegmentPoly
       return out;
     }
     const IV<3> Cc = valueAt<3, 3>(P.C, xc), dCc = valueAt<2, 3>(P.dC, xc);
-    const certify::HomogeneousJet jc = net.evaluate(ac[0], ac[1]);
-    const I w = jc.h[3], wdot = jc.hu[3] * dac[0] + jc.hv[3] * dac[1];
+    const certify::HomogeneousJet jc1 = net.evaluate(ac[0], ac[1]);
+    const I w = jc1.h[3], wdot = jc1.hu[3] * dac[0] + jc1.hv[3] * dac[1];
     IV<3> G, Gd;
     for (std::size_t k = 0; k < 3; ++k) {
-      G[k] = Cc[k] * w - jc.h[k];
-      Gd[k] = dCc[k] * w + Cc[k] * wdot - (jc.hu[k] * dac[0] + jc.hv[k] * dac[1]);
+      G[k] = Cc[k] * w - jc1.h[k];
+      Gd[k] = dCc[k] * w + Cc[k] * wdot - (jc1.hu[k] * dac[0] + jc1.hv[k] * dac[1]);
     }
     if (w.lo() > 0 && (I(normDown(G)) / w).lo() > tol) {  // the spline is provably off here
       out.why = "deviation above the tolerance";
       return out;
     }
-    // Remainder over the sub-interval: everything over the box holding a([l, r]).
-    const IV<2> box = rangeOver<3, 2>(P.a, l, r);
-    bool ok = insideUnit(box[0]) && insideUnit(box[1]);
-    double bound = 0;
-    if (ok) {
-      const certify::HomogeneousJet2 j = certify::jetOver(net, box[0], box[1]);
-      const I W = j.h[3];
-      ok = W.lo() > 0;
-      if (ok) {
-        const IV<3> Ct = rangeOver<3, 3>(P.C, l, r), dCt = rangeOver<2, 3>(P.dC, l, r), ddCt = rangeOver<1, 3>(P.ddC, l, r);
-        const IV<2> dat = rangeOver<2, 2>(P.da, l, r), ddat = rangeOver<1, 2>(P.dda, l, r);
-        const I u2 = sqr(dat[0]), uv = dat[0] * dat[1], v2 = sqr(dat[1]);
-        // d/dx and d²/dx² of a homogeneous coordinate H along a(x): ∇H·a', ∇²H[a',a'] + ∇H·a''.
-        const auto d1 = [&](std::size_t c) { return j.hu[c] * dat[0] + j.hv[c] * dat[1]; };
-        const auto d2 = [&](std::size_t c) {
-          return j.huu[c] * u2 + two * j.huv[c] * uv + j.hvv[c] * v2 + j.hu[c] * ddat[0] + j.hv[c] * ddat[1];
-        };
-        const I Wd = d1(3), Wdd = d2(3);
-        IV<3> Gdd;
-        for (std::size_t k = 0; k < 3; ++k) Gdd[k] = ddCt[k] * W + two * dCt[k] * Wd + Ct[k] * Wdd - d2(k);
-        IV<3> plus, minus;
-        const I R(rad);
-        for (std::size_t k = 0; k < 3; ++k) {
-          plus[k] = G[k] + R * Gd[k];
-          minus[k] = G[k] - R * Gd[k];
+    const I R(rad);
+    IV<3> plus, minus;
+    for (std::size_t k = 0; k < 3; ++k) {
+      plus[k] = G[k] + R * Gd[k];
+      minus[k] = G[k] - R * Gd[k];
+    }
+    const I linear(std::max(normUp(plus), normUp(minus)));
+    // |g| ≤ (linear + ½ r² |G''|) / min w over the box.
+    const auto boundWith = [&](const IV<3>& gdd, double wlo) {
+      return ((linear + half * sqr(R) * I(normUp(gdd))) / I(wlo)).hi();
+    };
+    double bound = std::numeric_limits<double>::infinity();
+    if (it.inherited) bound = boundWith(it.gdd, it.wlo);
+    if (!(bound <= tol) && !it.inherited) {
+      // The sub-interval's own remainder: everything over the box holding a([l, r]).
+      const IV<2> box = rangeOver<3, 2>(P.a, l, r);
+      if (insideUnit(box[0]) && insideUnit(box[1])) {
+        // The cut net's hulls (tight on the segment's box); Bernstein sums where it is flat.
+        const certify::HomogeneousJet2 j = box[0].lo() < box[0].hi() && box[1].lo() < box[1].hi()
+                                               ? net.enclose2(box[0].lo(), box[0].hi(), box[1].lo(), box[1].hi())
+                                               : net.evaluate2(box[0], box[1]);
+        const I W = j.h[3];
+        if (W.lo() > 0) {
+          const IV<3> Ct = rangeOver<3, 3>(P.C, l, r), dCt = rangeOver<2, 3>(P.dC, l, r), ddCt = rangeOver<1, 3>(P.ddC, l, r);
+          const IV<2> dat = rangeOver<2, 2>(P.da, l, r), ddat = rangeOver<1, 2>(P.dda, l, r);
+          const I u2 = sqr(dat[0]), uv = dat[0] * dat[1], v2 = sqr(dat[1]);
+          // d/dx and d²/dx² of a homogeneous coordinate H along a(x): ∇H·a', ∇²H[a',a'] + ∇H·a''.
+          const auto d1 = [&](std::size_t c) { return j.hu[c] * dat[0] + j.hv[c] * dat[1]; };
+          const auto d2 = [&](std::size_t c) {
+            return j.huu[c] * u2 + two * j.huv[c] * uv + j.hvv[c] * v2 + j.hu[c] * ddat[0] + j.hv[c] * ddat[1];
+          };
+          const I Wd = d1(3), Wdd = d2(3);
+          IV<3> Gdd;
+          for (std::size_t k = 0; k < 3; ++k) Gdd[k] = ddCt[k] * W + two * dCt[k] * Wd + Ct[k] * Wdd - d2(k);
+          double wlo = W.lo();
+          if (it.inherited) {  // both enclose G'' over [l, r]: keep the narrower of each
+            for (std::size_t k = 0; k < 3; ++k) {
+              const I both = intersect(Gdd[k], it.gdd[k]);
+              if (!both.isEmpty()) Gdd[k] = both;
+            }
+            wlo = std::max(wlo, it.wlo);
+          }
+          it.inherited = true;
+          it.gdd = Gdd;
+          it.wlo = wlo;
+          bound = boundWith(Gdd, wlo);
         }
-        const I E = I(std::max(normUp(plus), normUp(minus))) + half * sqr(R) * I(normUp(Gdd));
-        bound = (E / I(W.lo())).hi();
-        ok = bound <= tol;
       }
     }
-    if (ok) {
+    if (bound <= tol) {
       out.bound = std::max(out.bound, bound);
       continue;
     }
@@ -192,8 +227,19 @@ SurfaceOutcome certifySurface(const certify::IntervalNet& net, const SegmentPoly
       out.why = "not proven on a sub-interval of width 2^-30";
       return out;
     }
-    stack.push_back({xc, r});
-    stack.push_back({l, xc});
+    // Where the remainder alone needs a radius r* (½ r*² |G''| ≤ tol/2), go straight to the
+    // dyadic pieces of that size instead of bisecting level by level (whose point parts would
+    // be evaluated only to fail).
+    int pieces = 2;
+    if (it.inherited) {
+      const double g2 = normUp(it.gdd) / it.wlo;
+      while (pieces < 64 && 0.5 * (0.5 * (r - l) / pieces) * (0.5 * (r - l) / pieces) * g2 > 0.5 * tol &&
+             (r - l) / pieces > kMinWidth)
+        pieces *= 2;
+    }
+    const double step = (r - l) / pieces;  // exact: a power of two times a dyadic width
+    for (int k = pieces - 1; k >= 0; --k)
+      stack.push_back({l + k * step, l + (k + 1) * step, it.inherited, it.gdd, it.wlo});
   }
   out.proven = true;
   return out;
@@ -207,8 +253,10 @@ struct Knot {
   long long vertex = -1;
 };
 
+long long gCert = 0, gSub = 0, gLooks = 0;
 SegmentCertificate certifyKnots(const BezierPatch& A, const BezierPatch& B, const Knot& k0, const Knot& k1, double tol,
                                 int maxSub) {
+  ++gCert;
   SegmentCertificate out;
   const I h = I(k1.tau) - I(k0.tau);
   const Vec3 o = k0.p;  // the nets and C translated by −o: tight enclosures near the segment
@@ -226,12 +274,14 @@ SegmentCertificate certifyKnots(const BezierPatch& A, const BezierPatch& B, cons
   const certify::IntervalNet netA(A, o), netB(B, o);
   const SurfaceOutcome sa = certifySurface(netA, withParams(k0.a, k0.da, k1.a, k1.da), tol, maxSub);
   out.subintervals = out.subintervalsA = sa.used;
+  gSub += sa.used;
   if (!sa.proven) {
     out.why = "A: " + sa.why;
     return out;
   }
   const SurfaceOutcome sb = certifySurface(netB, withParams(k0.b, k0.db, k1.b, k1.db), tol, maxSub);
   out.subintervalsB = sb.used;
+  gSub += sb.used;
   out.subintervals += sb.used;
   if (!sb.proven) {
     out.why = "B: " + sb.why;
@@ -388,6 +438,7 @@ class SplineBuilder {
   // Points of the polyline closer than this along it are one point for the spline (a choice of
   // knots, not a bound: the certificate covers whatever the knots are).
   double same() const { return 1e-3 * tol_; }
+  static double share() { static double v = std::getenv("ZT_SHARE") ? std::atof(std::getenv("ZT_SHARE")) : 0.5; return v; }
 
   // Neighbours with distinct τ for the three-point rule (wrapping around a closed curve).
   std::optional<CurvePoint> neighbour(std::size_t k, int dir) const {
@@ -514,6 +565,7 @@ class SplineBuilder {
   // The sampled estimate: the Hermite segment between positions i and j evaluated at 7 points;
   // within tol/2 of both surfaces there (with the parameters inside [0,1]²).
   bool looksGood(std::size_t i, std::size_t j) {
+    ++gLooks;
     const Knot& k0 = knotAt(i);
     const Knot& k1 = knotAt(j);
     const double h = k1.tau - k0.tau;
@@ -522,7 +574,7 @@ class SplineBuilder {
       const Vec3 C = hermite<3>(k0.p, k0.dp, k1.p, k1.dp, h, x);
       const Point2 a = hermite<2>(k0.a, k0.da, k1.a, k1.da, h, x), b = hermite<2>(k0.b, k0.db, k1.b, k1.db, h, x);
       if (!inUnit(a) || !inUnit(b)) return false;
-      if (!(norm(C - A_.evaluate(a[0], a[1])) <= 0.5 * tol_) || !(norm(C - B_.evaluate(b[0], b[1])) <= 0.5 * tol_))
+      if (!(norm(C - A_.evaluate(a[0], a[1])) <= share() * tol_) || !(norm(C - B_.evaluate(b[0], b[1])) <= share() * tol_))
         return false;
     }
     return true;
@@ -667,6 +719,7 @@ void buildSplines(const BezierPatch& A, const BezierPatch& B, IntersectionResult
   }
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.stats.splineSeconds = dt;
+  if (std::getenv("ZT_DEBUG_SPLINE")) std::fprintf(stderr, "cert %lld sub %lld looks %lld\n", gCert, gSub, gLooks);
   result.stats.seconds += dt;
 }
 
