@@ -229,6 +229,44 @@ std::array<Interval, 4> sumNet(const std::vector<std::array<Interval, 4>>& net, 
 
 }  // namespace
 
+HomogeneousJet2 IntervalNet::evaluate2InUnit(const Interval& u, const Interval& v) const {
+  if (!(u.lo() >= 0 && u.hi() <= 1 && v.lo() >= 0 && v.hi() <= 1)) return evaluate2(u, v);
+  Range bu[kMaxDegree + 1], bv[kMaxDegree + 1], bu1[kMaxDegree + 1], bv1[kMaxDegree + 1], bu2[kMaxDegree + 1],
+      bv2[kMaxDegree + 1];
+  Range acc[6][4] = {};
+  {
+    UpwardRounding up;
+    bernsteinUnit(p_, u.lo(), u.hi(), bu);
+    bernsteinUnit(q_, v.lo(), v.hi(), bv);
+    bernsteinUnit(p_ - 1, u.lo(), u.hi(), bu1);
+    bernsteinUnit(q_ - 1, v.lo(), v.hi(), bv1);
+    if (p_ >= 2) bernsteinUnit(p_ - 2, u.lo(), u.hi(), bu2);
+    if (q_ >= 2) bernsteinUnit(q_ - 2, v.lo(), v.hi(), bv2);
+    // Σ net_ij · B_i(U) B_j(V) over an (nu+1) × (nv+1) net (empty for a negative degree).
+    const auto sum = [](Range* out, const std::vector<std::array<Interval, 4>>& net, int nu, int nv, const Range* b1,
+                        const Range* b2) {
+      if (nu < 0 || nv < 0) return;
+      for (int i = 0; i <= nu; ++i)
+        for (int j = 0; j <= nv; ++j) {
+          const Range b{mulDown(b1[i].lo, b2[j].lo), b1[i].hi * b2[j].hi};
+          const auto& h = net[static_cast<std::size_t>(i * (nv + 1) + j)];
+          for (std::size_t c = 0; c < 4; ++c) accumulateNonneg(out[c], h[c], b);
+        }
+    };
+    sum(acc[0], h_, p_, q_, bu, bv);
+    sum(acc[1], du_, p_ - 1, q_, bu1, bv);
+    sum(acc[2], dv_, p_, q_ - 1, bu, bv1);
+    sum(acc[3], duu_, p_ - 2, q_, bu2, bv);
+    sum(acc[4], duv_, p_ - 1, q_ - 1, bu1, bv1);
+    sum(acc[5], dvv_, p_, q_ - 2, bu, bv2);
+  }
+  HomogeneousJet2 jet;
+  std::array<Interval, 4>* parts[6] = {&jet.h, &jet.hu, &jet.hv, &jet.huu, &jet.huv, &jet.hvv};
+  for (std::size_t k = 0; k < 6; ++k)
+    for (std::size_t c = 0; c < 4; ++c) (*parts[k])[c] = Interval(acc[k][c].lo, acc[k][c].hi);
+  return jet;
+}
+
 HomogeneousJet2 IntervalNet::evaluate2(const Interval& u, const Interval& v) const {
   // Plain interval Bernstein sums (B_i^n(U) = C(n,i) U^i (1−U)^(n−i)); used on small boxes only.
   Interval bu[kMaxDegree + 1], bv[kMaxDegree + 1], bu1[kMaxDegree + 1], bv1[kMaxDegree + 1], bu2[kMaxDegree + 1],

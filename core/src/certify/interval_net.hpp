@@ -46,6 +46,9 @@ class IntervalNet {
   HomogeneousJet evaluate(const Interval& u, const Interval& v) const;
   /// Encloses H and its first and second partials over U × V (any real U, V).
   HomogeneousJet2 evaluate2(const Interval& u, const Interval& v) const;
+  /// The same sums for U, V ⊆ [0,1] (else evaluate2) in the upward-rounding range arithmetic of
+  /// evaluate (every Bernstein value ≥ 0): several times faster; the curve splines' point jets.
+  HomogeneousJet2 evaluate2InUnit(const Interval& u, const Interval& v) const;
   /// The same over the box [u0,u1] × [v0,v1] (u0 < u1, v0 < v1, any reals), tight: the net is
   /// cut to the box by interval de Casteljau steps (at u1, then at u0/u1 of the left part; the
   /// same in v) and each quantity is the hull of its sub-net's (differenced) coefficients

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
@@ -122,104 +123,250 @@ struct SurfaceOutcome {
   std::string why;
 };
 
+// Restricts a polynomial in Bernstein form on [0,1] (n+1 coefficients c[0], c[stride], ...) to
+// [t0, t1] ⊆ [0,1], in place: de Casteljau at t1 keeping the left part, then at t0/t1 of it
+// keeping the right part, every step an outward-rounded convex combination (the weights as
+// intervals: t0/t1 is not a double in general).
+void restrict1(IV<4>* c, int n, std::size_t stride, double t0, double t1) {
+  if (n == 0 || (t0 == 0.0 && t1 == 1.0)) return;
+  const auto at = [&](int i) -> IV<4>& { return c[static_cast<std::size_t>(i) * stride]; };
+  const I a(t1), b = I(1.0) - I(t1);
+  for (int k = 1; k <= n; ++k)
+    for (int i = n; i >= k; --i)
+      for (std::size_t d = 0; d < 4; ++d) at(i)[d] = b * at(i - 1)[d] + a * at(i)[d];
+  if (t0 == 0.0) return;
+  const I s = t1 > 0 ? I(t0) / I(t1) : I(0.0), s1 = I(1.0) - s;
+  for (int k = 1; k <= n; ++k)
+    for (int i = 0; i <= n - k; ++i)
+      for (std::size_t d = 0; d < 4; ++d) at(i)[d] = s1 * at(i)[d] + s * at(i + 1)[d];
+}
+
+// Bounds of the third partials of the homogeneous patch H = (w·(S − o), w), per coordinate:
+// M[c] ≥ max |H_uuu|, |H_uuv|, |H_uvv|, |H_vvv| over a box ⊆ [0,1]².
+struct ThirdBounds {
+  std::array<std::array<double, 4>, 4> M{};
+};
+
+// Each third partial is a polynomial whose Bernstein coefficients on [0,1]² are the net's scaled
+// differences, e.g. H_uuv = p(p−1)q Σ Δ²_uΔ_v H_ij B_i^{p−2}(u) B_j^{q−1}(v), so the largest
+// |coefficient| bounds it (the basis is nonnegative and sums to 1); restricted to a box (de
+// Casteljau per row and column) the coefficients bound it there, usually much more tightly.
+// The differences of the untranslated (wP, w) are kept per patch; a translation by −o only
+// changes them linearly (Δ(w(P − o)) = Δ(wP) − o Δw), after the restriction.
+class ThirdNets {
+ public:
+  explicit ThirdNets(const BezierPatch& P) : p_(P.degreeU()), q_(P.degreeV()) {
+    std::vector<IV<4>> H(static_cast<std::size_t>((p_ + 1) * (q_ + 1)));
+    for (int i = 0; i <= p_; ++i)
+      for (int j = 0; j <= q_; ++j) {
+        const I w(P.weight(i, j));
+        const Vec3& X = P.point(i, j);
+        H[at(i, j)] = {w * I(X[0]), w * I(X[1]), w * I(X[2]), w};
+      }
+    const int orders[4][2] = {{3, 0}, {2, 1}, {1, 2}, {0, 3}};  // uuu, uuv, uvv, vvv
+    for (std::size_t kind = 0; kind < 4; ++kind) {
+      Kind& k = kinds_[kind];
+      const int du = orders[kind][0], dv = orders[kind][1];
+      if (du > p_ || dv > q_) continue;  // the partial vanishes
+      k.D = H;
+      k.nu = p_ + 1;
+      k.nv = q_ + 1;
+      for (int s = 0; s < du; ++s, --k.nu)
+        for (int i = 0; i + 1 < k.nu; ++i)
+          for (int j = 0; j < k.nv; ++j)
+            for (std::size_t c = 0; c < 4; ++c) k.D[at(i, j)][c] = k.D[at(i + 1, j)][c] - k.D[at(i, j)][c];
+      for (int s = 0; s < dv; ++s, --k.nv)
+        for (int i = 0; i < k.nu; ++i)
+          for (int j = 0; j + 1 < k.nv; ++j)
+            for (std::size_t c = 0; c < 4; ++c) k.D[at(i, j)][c] = k.D[at(i, j + 1)][c] - k.D[at(i, j)][c];
+      k.f = 1;  // p(p−1)..(p−du+1) · q(q−1)..(q−dv+1): exact small integers
+      for (int s = 0; s < du; ++s) k.f *= p_ - s;
+      for (int s = 0; s < dv; ++s) k.f *= q_ - s;
+    }
+  }
+
+  /// Over [0,1]² (box = nullptr) or over a box {u0, u1, v0, v1} ⊆ [0,1]²: then the largest
+  /// over the cells of a 2^kLevel grid that it meets (each cell's restricted nets are computed
+  /// once and reused by every segment there; the whole patch's where it meets many cells).
+  ThirdBounds bounds(const Vec3& o, const std::array<double, 4>* box) const {
+    if (!box) return combine(kinds_, o, ThirdBounds{});
+    constexpr int n = 1 << kLevel;
+    const auto cell = [](double x) { return std::clamp(static_cast<int>(std::floor(x * n)), 0, n - 1); };
+    const int i0 = cell((*box)[0]), i1 = cell((*box)[1]), j0 = cell((*box)[2]), j1 = cell((*box)[3]);
+    if ((i1 - i0 + 1) * (j1 - j0 + 1) > 16) return combine(kinds_, o, ThirdBounds{});
+    ThirdBounds out;
+    for (int i = i0; i <= i1; ++i)
+      for (int j = j0; j <= j1; ++j) {
+        auto& c = cells_[static_cast<std::size_t>(i * n + j)];
+        if (!c) {
+          c = std::make_unique<std::array<Kind, 4>>(kinds_);
+          const double u0 = static_cast<double>(i) / n, u1 = static_cast<double>(i + 1) / n;  // exact
+          const double v0 = static_cast<double>(j) / n, v1 = static_cast<double>(j + 1) / n;
+          for (Kind& k : *c) {
+            if (k.D.empty()) continue;
+            for (int jj = 0; jj < k.nv; ++jj) restrict1(&k.D[at(0, jj)], k.nu - 1, static_cast<std::size_t>(q_ + 1), u0, u1);
+            for (int ii = 0; ii < k.nu; ++ii) restrict1(&k.D[at(ii, 0)], k.nv - 1, 1, v0, v1);
+          }
+        }
+        out = combine(*c, o, out);
+      }
+    return out;
+  }
+
+ private:
+  struct Kind {
+    std::vector<IV<4>> D;  // the difference net (nu × nv used, row stride q + 1)
+    int nu = 0, nv = 0;
+    double f = 0;
+  };
+  static constexpr int kLevel = 4;
+  std::size_t at(int i, int j) const { return static_cast<std::size_t>(i * (q_ + 1) + j); }
+  // The bounds of the nets translated by −o, maxed into `acc`.
+  ThirdBounds combine(const std::array<Kind, 4>& kinds, const Vec3& o, ThirdBounds acc) const {
+    for (std::size_t kind = 0; kind < 4; ++kind) {
+      const Kind& k = kinds[kind];
+      if (k.D.empty()) continue;
+      std::array<double, 4> m{};
+      for (int i = 0; i < k.nu; ++i)
+        for (int j = 0; j < k.nv; ++j) {
+          const IV<4>& d = k.D[at(i, j)];
+          for (std::size_t c = 0; c < 3; ++c) m[c] = std::max(m[c], (d[c] - I(o[c]) * d[3]).mag());
+          m[3] = std::max(m[3], d[3].mag());
+        }
+      for (std::size_t c = 0; c < 4; ++c) acc.M[c][kind] = std::max(acc.M[c][kind], (I(k.f) * I(m[c])).hi());
+    }
+    return acc;
+  }
+  int p_, q_;
+  std::array<Kind, 4> kinds_{};
+  mutable std::vector<std::unique_ptr<std::array<Kind, 4>>> cells_ =
+      std::vector<std::unique_ptr<std::array<Kind, 4>>>(static_cast<std::size_t>(1 << (2 * kLevel)));
+};
+
+/// A patch with what its certificates reuse.
+struct PatchCert {
+  const BezierPatch& patch;
+  ThirdNets third;
+  explicit PatchCert(const BezierPatch& P) : patch(P), third(P) {}
+};
+
+// Polynomials in the local variable δ = x − x_c, power basis, interval coefficients, degree ≤ 9.
+using Poly = std::array<I, 10>;
+
+Poly polyMul(const Poly& a, const Poly& b, int da, int db) {
+  Poly r{};
+  for (int i = 0; i <= da; ++i)
+    for (int j = 0; j <= db && i + j < 10; ++j)
+      r[static_cast<std::size_t>(i + j)] += a[static_cast<std::size_t>(i)] * b[static_cast<std::size_t>(j)];
+  return r;
+}
+
+// Upper bound of max |p(δ)| over |δ| ≤ r: Σ |p_k| r^k (r ≥ 0).
+double polyMag(const Poly& p, double r) {
+  I s(0.0), rk(1.0);
+  const I R(r);
+  for (const I& c : p) {
+    s += I(c.mag()) * rk;
+    rk *= R;
+  }
+  return s.hi();
+}
+
 // The certificate of curve_spline.hpp for one surface: |C(x) − S(a(x))| ≤ tol and a(x) ∈ [0,1]²
-// for every x ∈ [0,1], by bisection of [0,1] with the second-order Taylor form per sub-interval.
-//
-// Work: the point part (G, G' at the centre) is one Bernstein evaluation; the remainder needs
-// the jets over a box (the net cut to the box, enclose2), about ten times as much. An enclosure
-// of G'' (and the box's minimum weight) over an interval is also one over each sub-interval,
-// so only the segment's whole interval computes its own: the sub-intervals reuse it (halving
-// the radius quarters the remainder; a second enclosure per level would only halve its width,
-// measured: 2× slower overall).
-SurfaceOutcome certifySurface(const certify::IntervalNet& net, const SegmentPolys& P, double tol, int maxSub) {
+// for every x ∈ [0,1], by bisection of [0,1]; on a sub-interval T = x_c ± r:
+//  * c = a(x_c) (enclosed), Δa(δ) = a(x_c + δ) − c = a' δ + a'' δ²/2 + a''' δ³/6 (exact: a is a
+//    cubic), the homogeneous jets of H = (X̃, w) at c to second order (point Bernstein sums);
+//  * Taylor with Lagrange remainder along the segment c → a(x), inside the box holding a(T),
+//    which must lie in [0,1]² (convex, so the third-partial bounds M hold along it):
+//      H_k(a(x)) = Q_k(δ) + R_k,  Q_k = H_k + ∇H_k·Δa + ½ ∇²H_k[Δa, Δa],
+//      |R_k| ≤ ⅙ (M_uuu|Δu|³ + 3M_uuv|Δu|²|Δv| + 3M_uvv|Δu||Δv|² + M_vvv|Δv|³);
+//  * G(δ) = C̃(δ)·Q_w(δ) − Q_X(δ) is a polynomial of degree 9 in δ whose coefficients enclose
+//    the true Taylor coefficients of C̃·w(a) − X̃(a) at x_c (the curvature terms of C and of S∘a
+//    cancel inside each coefficient, up to rounding), so
+//      |g| ≤ [max_± |G_0 ± r G_1| + |Σ_{k≥2} G_k δ^k| + |C̃|·ρ_w + |ρ_X|] / (min Q_w − ρ_w)
+//    (the linear part is convex in δ, the rest bounded termwise).
+// The only overestimate is the remainder, ∝ M·(r|a'|)³: sub-intervals of about (tol/M)^⅓ / |a'|,
+// one or a few per segment where the surfaces' third derivatives are moderate.
+SurfaceOutcome certifySurface(const certify::IntervalNet& net, const ThirdBounds& tb, const SegmentPolys& P, double tol,
+                              int maxSub) {
   SurfaceOutcome out;
   constexpr double kMinWidth = 0x1p-30;  // a sub-interval this narrow that fails is a failure
-  struct Item {
-    double l, r;
-    bool inherited = false;  // gdd and wlo hold over [l, r] (from an ancestor)
-    IV<3> gdd{};
-    double wlo = 0;
-  };
-  std::vector<Item> stack{{0.0, 1.0}};
-  const I two(2.0), half(0.5);
+  std::vector<std::array<double, 2>> stack{{0.0, 1.0}};
+  const I half(0.5), sixth = I(1.0) / I(6.0), three(3.0), two(2.0);
+  const IV<3> dddC = derivative<1, 3>(P.ddC)[0];
+  const IV<2> ddda = derivative<1, 2>(P.dda)[0];
   while (!stack.empty()) {
-    Item it = stack.back();
+    const auto [l, r] = stack.back();
     stack.pop_back();
-    const double l = it.l, r = it.r;
     if (out.used >= maxSub) {
       out.why = "sub-interval limit reached";
       return out;
     }
     ++out.used;
     const double xc = 0.5 * (l + r), rad = 0.5 * (r - l);  // exact: dyadic
-    // Point part at xc: G(xc) and G'(xc).
-    const IV<2> ac = valueAt<3, 2>(P.a, xc), dac = valueAt<2, 2>(P.da, xc);
+    const IV<2> ac = valueAt<3, 2>(P.a, xc);
     if (ac[0].lo() > 1 || ac[0].hi() < 0 || ac[1].lo() > 1 || ac[1].hi() < 0) {
       out.why = "parameter spline leaves [0,1]^2";
       return out;
     }
-    const IV<3> Cc = valueAt<3, 3>(P.C, xc), dCc = valueAt<2, 3>(P.dC, xc);
-    const certify::HomogeneousJet jc1 = net.evaluate(ac[0], ac[1]);
-    const I w = jc1.h[3], wdot = jc1.hu[3] * dac[0] + jc1.hv[3] * dac[1];
-    IV<3> G, Gd;
-    for (std::size_t k = 0; k < 3; ++k) {
-      G[k] = Cc[k] * w - jc1.h[k];
-      Gd[k] = dCc[k] * w + Cc[k] * wdot - (jc1.hu[k] * dac[0] + jc1.hv[k] * dac[1]);
-    }
-    if (w.lo() > 0 && (I(normDown(G)) / w).lo() > tol) {  // the spline is provably off here
-      out.why = "deviation above the tolerance";
-      return out;
-    }
-    const I R(rad);
-    IV<3> plus, minus;
-    for (std::size_t k = 0; k < 3; ++k) {
-      plus[k] = G[k] + R * Gd[k];
-      minus[k] = G[k] - R * Gd[k];
-    }
-    const I linear(std::max(normUp(plus), normUp(minus)));
-    // |g| ≤ (linear + ½ r² |G''|) / min w over the box.
-    const auto boundWith = [&](const IV<3>& gdd, double wlo) {
-      return ((linear + half * sqr(R) * I(normUp(gdd))) / I(wlo)).hi();
-    };
-    double bound = std::numeric_limits<double>::infinity();
-    if (it.inherited) bound = boundWith(it.gdd, it.wlo);
-    if (!(bound <= tol) && !it.inherited) {
-      // The sub-interval's own remainder: everything over the box holding a([l, r]).
-      const IV<2> box = rangeOver<3, 2>(P.a, l, r);
-      if (insideUnit(box[0]) && insideUnit(box[1])) {
-        // The cut net's hulls (tight on the segment's box); Bernstein sums where it is flat.
-        const certify::HomogeneousJet2 j = box[0].lo() < box[0].hi() && box[1].lo() < box[1].hi()
-                                               ? net.enclose2(box[0].lo(), box[0].hi(), box[1].lo(), box[1].hi())
-                                               : net.evaluate2(box[0], box[1]);
-        const I W = j.h[3];
-        if (W.lo() > 0) {
-          const IV<3> Ct = rangeOver<3, 3>(P.C, l, r), dCt = rangeOver<2, 3>(P.dC, l, r), ddCt = rangeOver<1, 3>(P.ddC, l, r);
-          const IV<2> dat = rangeOver<2, 2>(P.da, l, r), ddat = rangeOver<1, 2>(P.dda, l, r);
-          const I u2 = sqr(dat[0]), uv = dat[0] * dat[1], v2 = sqr(dat[1]);
-          // d/dx and d²/dx² of a homogeneous coordinate H along a(x): ∇H·a', ∇²H[a',a'] + ∇H·a''.
-          const auto d1 = [&](std::size_t c) { return j.hu[c] * dat[0] + j.hv[c] * dat[1]; };
-          const auto d2 = [&](std::size_t c) {
-            return j.huu[c] * u2 + two * j.huv[c] * uv + j.hvv[c] * v2 + j.hu[c] * ddat[0] + j.hv[c] * ddat[1];
-          };
-          const I Wd = d1(3), Wdd = d2(3);
-          IV<3> Gdd;
-          for (std::size_t k = 0; k < 3; ++k) Gdd[k] = ddCt[k] * W + two * dCt[k] * Wd + Ct[k] * Wdd - d2(k);
-          double wlo = W.lo();
-          if (it.inherited) {  // both enclose G'' over [l, r]: keep the narrower of each
-            for (std::size_t k = 0; k < 3; ++k) {
-              const I both = intersect(Gdd[k], it.gdd[k]);
-              if (!both.isEmpty()) Gdd[k] = both;
-            }
-            wlo = std::max(wlo, it.wlo);
-          }
-          it.inherited = true;
-          it.gdd = Gdd;
-          it.wlo = wlo;
-          bound = boundWith(Gdd, wlo);
+    const IV<2> box = rangeOver<3, 2>(P.a, l, r);
+    bool ok = insideUnit(box[0]) && insideUnit(box[1]);
+    double bound = 0;
+    if (ok) {
+      // Δa(δ) and C̃(δ) in the power basis of δ.
+      const IV<2> d1 = valueAt<2, 2>(P.da, xc), d2 = valueAt<1, 2>(P.dda, xc);
+      Poly du{}, dv{};
+      du[1] = d1[0], du[2] = half * d2[0], du[3] = sixth * ddda[0];
+      dv[1] = d1[1], dv[2] = half * d2[1], dv[3] = sixth * ddda[1];
+      const IV<3> c0 = valueAt<3, 3>(P.C, xc), c1 = valueAt<2, 3>(P.dC, xc), c2 = valueAt<1, 3>(P.ddC, xc);
+      std::array<Poly, 3> C{};
+      for (std::size_t k = 0; k < 3; ++k) C[k] = {c0[k], c1[k], half * c2[k], sixth * dddC[k]};
+      const Poly uu = polyMul(du, du, 3, 3), uv = polyMul(du, dv, 3, 3), vv = polyMul(dv, dv, 3, 3);
+      const certify::HomogeneousJet2 j = net.evaluate2InUnit(ac[0], ac[1]);
+      std::array<Poly, 4> Q{};
+      for (std::size_t k = 0; k < 4; ++k)
+        for (std::size_t e = 0; e < 7; ++e)
+          Q[k][e] = (e == 0 ? j.h[k] : I(0.0)) + j.hu[k] * du[e] + j.hv[k] * dv[e] +
+                    half * (j.huu[k] * uu[e] + two * j.huv[k] * uv[e] + j.hvv[k] * vv[e]);
+      // The third-order remainders.
+      const I au(polyMag(du, rad)), av(polyMag(dv, rad));
+      std::array<double, 4> rho{};
+      for (std::size_t k = 0; k < 4; ++k) {
+        const auto& M = tb.M[k];
+        rho[k] = (sixth * (I(M[0]) * pown(au, 3) + three * I(M[1]) * sqr(au) * av + three * I(M[2]) * au * sqr(av) +
+                           I(M[3]) * pown(av, 3)))
+                     .hi();
+      }
+      // The weight's lower bound over T: Q_w(0) − Σ_{k≥1} |Q_w,k| r^k − ρ_w.
+      Poly qwTail = Q[3];
+      qwTail[0] = I(0.0);
+      const double wlo = (I(Q[3][0].lo()) - I(polyMag(qwTail, rad)) - I(rho[3])).lo();
+      ok = wlo > 0;
+      if (ok) {
+        IV<3> g0, plus, minus, tail, cmag;
+        const I R(rad);
+        for (std::size_t k = 0; k < 3; ++k) {
+          Poly G = polyMul(C[k], Q[3], 3, 6);
+          for (std::size_t e = 0; e < 7; ++e) G[e] -= Q[k][e];
+          g0[k] = G[0];
+          plus[k] = G[0] + R * G[1];
+          minus[k] = G[0] - R * G[1];
+          G[0] = G[1] = I(0.0);
+          tail[k] = I(polyMag(G, rad));
+          cmag[k] = I(polyMag(C[k], rad));
         }
+        // Early failure: g at the centre provably above the tolerance.
+        if ((I(normDown(g0)) / I(Q[3][0].hi())).lo() > tol) {
+          out.why = "deviation above the tolerance";
+          return out;
+        }
+        const I rhoX = sqrt(sqr(I(rho[0])) + sqr(I(rho[1])) + sqr(I(rho[2])));
+        const I E = I(std::max(normUp(plus), normUp(minus))) + I(normUp(tail)) + I(normUp(cmag)) * I(rho[3]) + rhoX;
+        bound = (E / I(wlo)).hi();
+        ok = bound <= tol;
       }
     }
-    if (bound <= tol) {
+    if (ok) {
       out.bound = std::max(out.bound, bound);
       continue;
     }
@@ -227,19 +374,8 @@ SurfaceOutcome certifySurface(const certify::IntervalNet& net, const SegmentPoly
       out.why = "not proven on a sub-interval of width 2^-30";
       return out;
     }
-    // Where the remainder alone needs a radius r* (½ r*² |G''| ≤ tol/2), go straight to the
-    // dyadic pieces of that size instead of bisecting level by level (whose point parts would
-    // be evaluated only to fail).
-    int pieces = 2;
-    if (it.inherited) {
-      const double g2 = normUp(it.gdd) / it.wlo;
-      while (pieces < 64 && 0.5 * (0.5 * (r - l) / pieces) * (0.5 * (r - l) / pieces) * g2 > 0.5 * tol &&
-             (r - l) / pieces > kMinWidth)
-        pieces *= 2;
-    }
-    const double step = (r - l) / pieces;  // exact: a power of two times a dyadic width
-    for (int k = pieces - 1; k >= 0; --k)
-      stack.push_back({l + k * step, l + (k + 1) * step, it.inherited, it.gdd, it.wlo});
+    stack.push_back({xc, r});
+    stack.push_back({l, xc});
   }
   out.proven = true;
   return out;
@@ -254,7 +390,7 @@ struct Knot {
 };
 
 long long gCert = 0, gSub = 0, gLooks = 0;
-SegmentCertificate certifyKnots(const BezierPatch& A, const BezierPatch& B, const Knot& k0, const Knot& k1, double tol,
+SegmentCertificate certifyKnots(const PatchCert& A, const PatchCert& B, const Knot& k0, const Knot& k1, double tol,
                                 int maxSub) {
   ++gCert;
   SegmentCertificate out;
@@ -271,15 +407,31 @@ SegmentCertificate certifyKnots(const BezierPatch& A, const BezierPatch& B, cons
     p.dda = derivative<2, 2>(p.da);
     return p;
   };
-  const certify::IntervalNet netA(A, o), netB(B, o);
-  const SurfaceOutcome sa = certifySurface(netA, withParams(k0.a, k0.da, k1.a, k1.da), tol, maxSub);
+  const certify::IntervalNet netA(A.patch, o), netB(B.patch, o);
+  // First with the third-partial bounds over the whole patch (cheap), for a few sub-intervals;
+  // then, if that does not close, with the bounds over the segment's parameter box (clamped to
+  // [0,1]²: every sub-interval's box lies in both), with what is left of the limit.
+  constexpr int kGlobalPass = 4;
+  const auto run = [&](const PatchCert& P, const certify::IntervalNet& net, const SegmentPolys& sp) {
+    SurfaceOutcome first = certifySurface(net, P.third.bounds(o, nullptr), sp, tol, std::min(maxSub, kGlobalPass));
+    if (first.proven) return first;
+    const IV<2> box = rangeOver<3, 2>(sp.a, 0.0, 1.0);
+    const auto lo = [](const I& x) { return std::clamp(x.lo(), 0.0, 1.0); };
+    const auto hi = [](const I& x) { return std::clamp(x.hi(), 0.0, 1.0); };
+    const std::array<double, 4> b{lo(box[0]), hi(box[0]), lo(box[1]), hi(box[1])};
+    SurfaceOutcome second = certifySurface(net, P.third.bounds(o, &b), sp, tol, maxSub - first.used);
+    second.used += first.used;
+    return second;
+  };
+  const SegmentPolys pa = withParams(k0.a, k0.da, k1.a, k1.da), pb = withParams(k0.b, k0.db, k1.b, k1.db);
+  const SurfaceOutcome sa = run(A, netA, pa);
   out.subintervals = out.subintervalsA = sa.used;
   gSub += sa.used;
   if (!sa.proven) {
     out.why = "A: " + sa.why;
     return out;
   }
-  const SurfaceOutcome sb = certifySurface(netB, withParams(k0.b, k0.db, k1.b, k1.db), tol, maxSub);
+  const SurfaceOutcome sb = run(B, netB, pb);
   out.subintervalsB = sb.used;
   gSub += sb.used;
   out.subintervals += sb.used;
@@ -332,9 +484,9 @@ struct CurvePoint {
 
 class SplineBuilder {
  public:
-  SplineBuilder(const BezierPatch& A, const BezierPatch& B, const IntersectionCurve& c, double tol,
+  SplineBuilder(const PatchCert& A, const PatchCert& B, const IntersectionCurve& c, double tol,
                 const SplineOptions& o)
-      : A_(A), B_(B), c_(c), tol_(tol), opt_(o) {
+      : A_(A.patch), B_(B.patch), pa_(A), pb_(B), c_(c), tol_(tol), opt_(o) {
     const std::size_t n = c.points.size();
     for (std::size_t k = 0; k < n; ++k) seq_.push_back(k);
     if (c.closed && n >= 2) seq_.push_back(0);
@@ -368,7 +520,7 @@ class SplineBuilder {
       k.dp = {0, 0, 0};
       k.da = k.db = {0, 0};
       // The constant "segment" k..k (h = 0) proves the point itself (its clamped parameters).
-      const SegmentCertificate sc = certifyKnots(A_, B_, k, k, tol_, opt_.maxSubintervals);
+      const SegmentCertificate sc = certifyKnots(pa_, pb_, k, k, tol_, opt_.maxSubintervals);
       work_ += static_cast<std::size_t>(sc.subintervals);
       if (!sc.proven) {
         why = "the single knot is not within the tolerance (" + sc.why + ")";
@@ -391,7 +543,7 @@ class SplineBuilder {
       for (;;) {
         const Knot& k0 = knotAt(cand_[i]);
         const Knot& k1 = knotAt(cand_[j]);
-        const SegmentCertificate sc = certifyKnots(A_, B_, k0, k1, tol_, opt_.maxSubintervals);
+        const SegmentCertificate sc = certifyKnots(pa_, pb_, k0, k1, tol_, opt_.maxSubintervals);
         work_ += static_cast<std::size_t>(sc.subintervals);
         if (sc.proven) {
           bound_ = std::max({bound_, sc.boundA, sc.boundB});
@@ -638,7 +790,7 @@ class SplineBuilder {
     Knot km = derivatives(m, chord, c0, c1);
     stayInside(km, true, true);
     for (const auto& [s0, s1] : {std::pair<const Knot*, const Knot*>{&k0, &km}, {&km, &k1}}) {
-      const SegmentCertificate sc = certifyKnots(A_, B_, *s0, *s1, tol_, opt_.maxSubintervals);
+      const SegmentCertificate sc = certifyKnots(pa_, pb_, *s0, *s1, tol_, opt_.maxSubintervals);
       work_ += static_cast<std::size_t>(sc.subintervals);
       if (sc.proven) {
         bound_ = std::max({bound_, sc.boundA, sc.boundB});
@@ -652,6 +804,8 @@ class SplineBuilder {
 
   const BezierPatch& A_;
   const BezierPatch& B_;
+  const PatchCert& pa_;
+  const PatchCert& pb_;
   const IntersectionCurve& c_;
   double tol_;
   const SplineOptions& opt_;
@@ -689,11 +843,12 @@ SegmentCertificate certifySegment(const BezierPatch& A, const BezierPatch& B, co
     sc.why = "knots do not increase";
     return sc;
   }
-  return certifyKnots(A, B, knot(i), knot(i + 1), tolerance, options.maxSubintervals);
+  return certifyKnots(PatchCert(A), PatchCert(B), knot(i), knot(i + 1), tolerance, options.maxSubintervals);
 }
 
-std::size_t buildCurveSpline(const BezierPatch& A, const BezierPatch& B, IntersectionCurve& curve, double tolerance,
-                             const SplineOptions& options) {
+namespace {
+std::size_t buildOne(const PatchCert& A, const PatchCert& B, IntersectionCurve& curve, double tolerance,
+                     const SplineOptions& options) {
   curve.spline = {};
   curve.splineError.clear();
   if (curve.points.empty() || curve.uvA.size() != curve.points.size() || curve.stB.size() != curve.points.size()) {
@@ -709,12 +864,19 @@ std::size_t buildCurveSpline(const BezierPatch& A, const BezierPatch& B, Interse
     curve.splineError = why;
   return b.work();
 }
+}  // namespace
+
+std::size_t buildCurveSpline(const BezierPatch& A, const BezierPatch& B, IntersectionCurve& curve, double tolerance,
+                             const SplineOptions& options) {
+  return buildOne(PatchCert(A), PatchCert(B), curve, tolerance, options);
+}
 
 void buildSplines(const BezierPatch& A, const BezierPatch& B, IntersectionResult& result, const SplineOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   result.stats.splineSegments = 0;
+  const PatchCert pa(A), pb(B);
   for (IntersectionCurve& c : result.curves) {
-    buildCurveSpline(A, B, c, result.tolerance, options);
+    buildOne(pa, pb, c, result.tolerance, options);
     result.stats.splineSegments += c.spline.segments();
   }
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
