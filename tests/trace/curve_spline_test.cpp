@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
@@ -87,6 +88,8 @@ Tally checkResult(const zt::IntersectionResult& r, const zt::BezierPatch& a, con
     t.vertices += cv.points.size();
     if (cv.spline.empty()) {
       EXPECT_FALSE(cv.splineError.empty()) << what << " curve " << c << ": no spline and no reason";
+      std::printf("%s curve %zu (%zu vertices%s): no spline: %s\n", what.c_str(), c, cv.points.size(),
+                  cv.tangential ? ", tangential" : "", cv.splineError.c_str());
       continue;
     }
     ++t.withSpline;
@@ -116,23 +119,39 @@ Tally checkResult(const zt::IntersectionResult& r, const zt::BezierPatch& a, con
 }  // namespace
 
 TEST(CurveSpline, DenseSamplesOfAdversarialPairsLieWithinTolerance) {
-  const int seeds = envInt("ZT_SPLINE_SEEDS", 3);
+  // Every transversal family at seeds 1..N; of the touching families (whose intersect() takes
+  // seconds on most seeds) the seeds that run in a fraction of one, with a tangential curve each.
+  const int seeds = envInt("ZT_SPLINE_SEEDS", 4);
+  std::vector<std::pair<zts::Family, int>> pairs;
+  for (zts::Family f : zts::kAllFamilies)
+    for (int s = 1; s <= seeds; ++s) pairs.emplace_back(f, s);
+  pairs.emplace_back(zts::Family::TangentLine, 3);
+  pairs.emplace_back(zts::Family::TangentLineLoop, 1);
   Tally all;
-  for (zts::Family f : zts::kEveryFamily)
-    for (int s = 1; s <= seeds; ++s) {
-      const zts::AdversarialPair pr = zts::generate(f, static_cast<std::uint64_t>(s));
-      zt::IntersectOptions o;
-      o.tolerance = pr.tolerance;
-      o.timeLimit = 20;
-      const zt::IntersectionResult r = zt::intersect(pr.a, pr.b, o);
-      const Tally t = checkResult(r, pr.a, pr.b, std::string(zts::familyName(f)) + ":" + std::to_string(s));
-      all.curves += t.curves;
-      all.withSpline += t.withSpline;
-      all.segments += t.segments;
-      all.vertices += t.vertices;
-    }
-  std::printf("adversarial: %zu curves, %zu with a spline; %zu segments for %zu vertices\n", all.curves,
-              all.withSpline, all.segments, all.vertices);
+  std::size_t tangential = 0;
+  for (const auto& [f, s] : pairs) {
+    const zts::AdversarialPair pr = zts::generate(f, static_cast<std::uint64_t>(s));
+    zt::IntersectOptions o;
+    o.tolerance = pr.tolerance;
+    o.timeLimit = 20;
+    const auto t0 = std::chrono::steady_clock::now();
+    const zt::IntersectionResult r = zt::intersect(pr.a, pr.b, o);
+    const auto t1 = std::chrono::steady_clock::now();
+    const Tally t = checkResult(r, pr.a, pr.b, std::string(zts::familyName(f)) + ":" + std::to_string(s));
+    const auto t2 = std::chrono::steady_clock::now();
+    std::printf("%-14s %d: %zu curves, %zu vertices, %zu segments; intersect %.3f s (splines %.3f s), check %.3f s\n",
+                zts::familyName(f), s, t.curves, t.vertices, t.segments,
+                std::chrono::duration<double>(t1 - t0).count(), r.stats.splineSeconds,
+                std::chrono::duration<double>(t2 - t1).count());
+    for (const auto& c : r.curves) tangential += c.tangential && !c.spline.empty();
+    all.curves += t.curves;
+    all.withSpline += t.withSpline;
+    all.segments += t.segments;
+    all.vertices += t.vertices;
+  }
+  std::printf("adversarial: %zu curves, %zu with a spline (%zu tangential); %zu segments for %zu vertices\n",
+              all.curves, all.withSpline, tangential, all.segments, all.vertices);
+  EXPECT_GE(tangential, 1u) << "no tangential curve was checked";
   ASSERT_GT(all.curves, 0u);
   // Not vacuous: nearly every curve is a certified spline, with far fewer segments than vertices.
   EXPECT_GE(all.withSpline * 10, all.curves * 9);

@@ -7,13 +7,12 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <cstdio>
-#include <cstdlib>
 #include <optional>
 #include <vector>
 
 #include "certify/interval_net.hpp"
 #include "zonotrace/arith/interval.hpp"
+#include "zonotrace/trace/march.hpp"
 #include "zonotrace/trace/newton.hpp"
 #include "zonotrace/trace/pair_eval.hpp"
 
@@ -389,10 +388,8 @@ struct Knot {
   long long vertex = -1;
 };
 
-long long gCert = 0, gSub = 0, gLooks = 0;
 SegmentCertificate certifyKnots(const PatchCert& A, const PatchCert& B, const Knot& k0, const Knot& k1, double tol,
                                 int maxSub) {
-  ++gCert;
   SegmentCertificate out;
   const I h = I(k1.tau) - I(k0.tau);
   const Vec3 o = k0.p;  // the nets and C translated by −o: tight enclosures near the segment
@@ -426,14 +423,12 @@ SegmentCertificate certifyKnots(const PatchCert& A, const PatchCert& B, const Kn
   const SegmentPolys pa = withParams(k0.a, k0.da, k1.a, k1.da), pb = withParams(k0.b, k0.db, k1.b, k1.db);
   const SurfaceOutcome sa = run(A, netA, pa);
   out.subintervals = out.subintervalsA = sa.used;
-  gSub += sa.used;
   if (!sa.proven) {
     out.why = "A: " + sa.why;
     return out;
   }
   const SurfaceOutcome sb = run(B, netB, pb);
   out.subintervalsB = sb.used;
-  gSub += sb.used;
   out.subintervals += sb.used;
   if (!sb.proven) {
     out.why = "B: " + sb.why;
@@ -502,6 +497,7 @@ class SplineBuilder {
       pts_.push_back(cp);
     }
     knot_.resize(pts_.size());
+    approachCollapsedEdges();
     // Candidate knots: positions more than kSame from the previous candidate and from the end
     // (a vertex repeated up to rounding, e.g. a march's last step onto a domain edge, is the
     // same point for the spline: a knot there would have a segment of zero length).
@@ -552,7 +548,7 @@ class SplineBuilder {
         }
         if (j == i + 1) {  // one chord: interior knots
           std::vector<Knot> inner;
-          if (!insert(k0, k1, 1, inner, why)) {
+          if (!insert(k0, k1, 1, inner, why, sc.why)) {
             why = "segment from vertex " + std::to_string(k0.vertex) + " to " + std::to_string(k1.vertex) +
                   " not certified with " + std::to_string(opt_.maxInsertionDepth) + " levels of interior knots (" + why + ")";
             return false;
@@ -587,10 +583,45 @@ class SplineBuilder {
     s.vertex.push_back(k.vertex);
   }
 
+  // A point on a collapsed edge (a pole, an apex: one 3D point for every value of the edge's
+  // free parameter) takes the free parameter of the nearest point off that edge, the direction
+  // the curve arrives from (as the march does for its ends, march.hpp): else the parameter
+  // spline would sweep along the edge while the curve leaves it, off the surface in between.
+  void approachCollapsedEdges() {
+    const std::size_t n = pts_.size();
+    for (int which = 0; which < 2; ++which) {
+      const BezierPatch& P = which == 0 ? A_ : B_;
+      for (int dir = 0; dir < 2; ++dir)
+        for (double bound : {0.0, 1.0}) {
+          if (!edgeCollapsed(P, dir, bound, tol_)) continue;
+          const auto param = [&](std::size_t k) -> Point2& { return which == 0 ? pts_[k].a : pts_[k].b; };
+          // On the edge: within the march's snap distance of it (kEdgeSnap, march.hpp).
+          const auto onEdge = [&](std::size_t k) {
+            return std::fabs(param(k)[static_cast<std::size_t>(dir)] - bound) <= kEdgeSnap;
+          };
+          for (std::size_t k = 0; k < n; ++k) {
+            if (!onEdge(k)) continue;
+            const std::size_t free = 1 - static_cast<std::size_t>(dir);
+            // The nearest point along the polyline off the edge (forward first, except at the end).
+            std::optional<std::size_t> from;
+            for (std::size_t d = 1; d < n && !from; ++d) {
+              if (k + d < n && !onEdge(k + d))
+                from = k + d;
+              else if (k >= d && !onEdge(k - d))
+                from = k - d;
+            }
+            if (from) param(k)[free] = param(*from)[free];
+          }
+        }
+    }
+  }
+
   // Points of the polyline closer than this along it are one point for the spline (a choice of
   // knots, not a bound: the certificate covers whatever the knots are).
   double same() const { return 1e-3 * tol_; }
-  static double share() { static double v = std::getenv("ZT_SHARE") ? std::atof(std::getenv("ZT_SHARE")) : 0.5; return v; }
+  // The greedy's sampled target: half the tolerance, the other half left for what the samples
+  // miss and the certificate's remainder (measured: 1/4 and 1/8 gave more segments, no less time).
+  static constexpr double share() { return 0.5; }
 
   // Neighbours with distinct τ for the three-point rule (wrapping around a closed curve).
   std::optional<CurvePoint> neighbour(std::size_t k, int dir) const {
@@ -717,7 +748,6 @@ class SplineBuilder {
   // The sampled estimate: the Hermite segment between positions i and j evaluated at 7 points;
   // within tol/2 of both surfaces there (with the parameters inside [0,1]²).
   bool looksGood(std::size_t i, std::size_t j) {
-    ++gLooks;
     const Knot& k0 = knotAt(i);
     const Knot& k1 = knotAt(j);
     const double h = k1.tau - k0.tau;
@@ -759,9 +789,11 @@ class SplineBuilder {
 
   // Interior knots between k0 and k1 (recursively halved): appends the knots after k0 up to
   // and including k1 to `out`.
-  bool insert(const Knot& k0, const Knot& k1, int depth, std::vector<Knot>& out, std::string& why) {
+  // `failed` is why the segment k0–k1 itself was not proven (reported at the limit).
+  bool insert(const Knot& k0, const Knot& k1, int depth, std::vector<Knot>& out, std::string& why,
+              const std::string& failed) {
     if (depth > opt_.maxInsertionDepth) {
-      why = "interior knot limit";
+      why = "interior knot limit; there: " + failed;
       return false;
     }
     const Vec3 chord = k1.p - k0.p;
@@ -795,7 +827,7 @@ class SplineBuilder {
       if (sc.proven) {
         bound_ = std::max({bound_, sc.boundA, sc.boundB});
         out.push_back(*s1);
-      } else if (!insert(*s0, *s1, depth + 1, out, why)) {
+      } else if (!insert(*s0, *s1, depth + 1, out, why, sc.why)) {
         return false;
       }
     }
@@ -881,7 +913,6 @@ void buildSplines(const BezierPatch& A, const BezierPatch& B, IntersectionResult
   }
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.stats.splineSeconds = dt;
-  if (std::getenv("ZT_DEBUG_SPLINE")) std::fprintf(stderr, "cert %lld sub %lld looks %lld\n", gCert, gSub, gLooks);
   result.stats.seconds += dt;
 }
 

@@ -29,7 +29,11 @@
 //    Either rule gives C' and (a', b') from the same data, so S_A∘a and C move at one speed.
 //    A parameter on a domain edge (0 or 1) gets its derivative component zeroed where it would
 //    point out of [0,1] on a side of the knot that has a segment (a curve along an edge; an end
-//    entering or leaving keeps it). Knot parameters off [0,1] by rounding are clamped.
+//    entering or leaving keeps it). Knot parameters off [0,1] by rounding are clamped. A point on
+//    a collapsed edge (a pole, an apex; within kEdgeSnap) takes the free parameter of the
+//    nearest polyline point off it, as the march does for its ends: the parameter spline then
+//    leaves the pole the way the curve does instead of sweeping along the edge. Polyline points
+//    closer than tolerance/1000 along the curve are one point for the knots.
 //  * Knot selection: from each knot the segment is extended greedily over as many vertices as
 //    a sampled estimate allows (|C − S(a)| at a few points ≤ tolerance/2: a choice of work only),
 //    then certified; a segment that fails is halved (toward its first knot) until it is one
@@ -40,14 +44,17 @@
 //    certify::IntervalNet): with x ∈ [0,1] the segment's local parameter and the homogeneous
 //    residual G(x) = (C(x) − o)·w(a(x)) − X̃(a(x)) (X̃ = w·(S − o), o = the segment's first knot:
 //    the net translated by −o, interval_net.hpp), g = C − S∘a = G / w. On a sub-interval
-//    T = [x_c − r, x_c + r], Taylor with Lagrange remainder componentwise gives
-//      |G(x)| ≤ max(|G(x_c) + r G'(x_c)|, |G(x_c) − r G'(x_c)|) + ½ r² |G''(T)|
-//    (|G(x_c) + δ G'(x_c)| is convex in δ), with G(x_c), G'(x_c) enclosed at the point a(x_c)
-//    and G''(T) = C''w + 2C'(∇w·a') + (C−o)(a'ᵀ∇²w a' + ∇w·a'') − (∇²X̃[a',a'] + ∇X̃·a'')
-//    over the box holding a(T) (the cubic restricted to T by blossoming, hull of its Bernstein
-//    coefficients: convex hull property), the jets from certify::jetOver. Then
-//    |g(x)| ≤ that / min w over the box. The box must lie in [0,1]² (so a(T) does). A
-//    sub-interval whose bound exceeds the tolerance is bisected, up to maxSubintervals per
+//    T = x_c ± r, with Δa(δ) = a(x_c + δ) − a(x_c) (a cubic in δ, exactly), the homogeneous
+//    jets at a(x_c) to second order (point Bernstein sums) and bounds M of the net's third
+//    partials (its third differences, restricted by de Casteljau to a grid cell or the whole
+//    patch: convex hull property), Taylor with Lagrange remainder along a(x_c) → a(x) gives
+//      H(a(x)) = H + ∇H·Δa + ½∇²H[Δa,Δa] + R,  |R| ≤ ⅙ Σ (3 choose i) M_i |Δu|^(3−i) |Δv|^i,
+//    so G(δ) = (C − o)·Q_w − Q_X is a polynomial of degree 9 in δ whose coefficients enclose
+//    the true Taylor coefficients of g·w (the curvature terms of C and S∘a cancel inside each
+//    coefficient), and |g| ≤ [max_± |G_0 ± r G_1| + Σ_{k≥2} |G_k| r^k + remainders] / min w.
+//    The box holding a(T) (the cubic restricted to T by blossoming, hull of its Bernstein
+//    coefficients) must lie in [0,1]² (so a(T) does, and the segment of the expansion with it).
+//    A sub-interval whose bound exceeds the tolerance is bisected, up to maxSubintervals per
 //    segment and surface. Every quantity is an interval enclosure of the exact value; no
 //    constant is added or assumed.
 //
