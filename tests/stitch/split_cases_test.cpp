@@ -96,6 +96,7 @@ TEST_P(SplitCase, StitchedAnswerIsTheCaseAnswer) {
 
   zt::IntersectOptions opts;
   opts.tolerance = tol;
+  opts.splines = false;  // stitched pieces carry none (DESIGN.md "Curves as splines")
   const zt::IntersectionResult whole = zt::intersect(c.a, c.b, opts);
   int wholeBranchEnds = 0;
   std::vector<double> su, sv, ss, st;  // special knot values: the unsplit answer's coordinates

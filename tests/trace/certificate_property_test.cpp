@@ -215,6 +215,7 @@ zt::IntersectionResult runWithDeadline(const zts::AdversarialPair& pr, std::uint
   opt.tolerance = pr.tolerance;
   opt.workBudget = budget;
   opt.cancel = &token;
+  opt.splines = false;  // what is tested here is the polyline; the splines: curve_spline_test.cpp
   std::mutex m;
   std::condition_variable cv;
   bool done = false;
