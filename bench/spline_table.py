@@ -2,7 +2,7 @@
 """Spline segments vs polyline vertices, and the time the splines add (bench/README.md, issue 14).
 
 For every case in tests/cases (or the given ones) and the tolerance series (sphere-band-vs-tilted-plane
-at 1e-3 .. 1e-10): `zonotrace intersect CASE` with and without --no-splines, best of --reps runs of
+at 1e-3 .. 1e-10): `zonotrace intersect CASE` with and without --splines, best of --reps runs of
 stats.seconds each (the engine's own clock, without process start), and the segment counts.
 Usage: bench/spline_table.py [--cli build/zonotrace] [--reps 5] [CASE.json ...]
 """
@@ -20,8 +20,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 def run(cli, case, tol, splines):
     with tempfile.NamedTemporaryFile(suffix=".json") as out:
         cmd = [cli, "intersect", case, "-o", out.name] + (["--tolerance", repr(tol)] if tol else [])
-        if not splines:
-            cmd.append("--no-splines")
+        if splines:
+            cmd.append("--splines")
         subprocess.run(cmd, check=True)
         with open(out.name) as f:
             return json.load(f)

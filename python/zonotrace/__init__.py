@@ -295,7 +295,7 @@ def _patch(x: Any, name: str) -> "_core.Patch":
 
 def intersect(a: Union[BezierPatch, Dict[str, Any]], b: Union[BezierPatch, Dict[str, Any]], *,
               tolerance: float = DEFAULT_TOLERANCE, budget: int = DEFAULT_BUDGET,
-              timeout: Optional[float] = None, splines: bool = True) -> Result:
+              timeout: Optional[float] = None, splines: bool = False) -> Result:
     """Intersects patch ``a`` (parameters u,v) with patch ``b`` (s,t), as ``zonotrace intersect``.
 
     ``tolerance``: absolute 3D distance (every vertex within it of both surfaces; at least 1e-13 ×
@@ -303,7 +303,7 @@ def intersect(a: Union[BezierPatch, Dict[str, Any]], b: Union[BezierPatch, Dict[
     they run out the result is ``incomplete`` with the undecided boxes. ``timeout``: seconds of
     wall clock (None: none), then ``incomplete`` ("time limit"). The GIL is released while the core
     runs; Ctrl-C (KeyboardInterrupt) cancels the call. ``splines``: also each curve as a certified
-    spline (``Curve.spline``; off: ``zonotrace intersect --no-splines``).
+    spline (``Curve.spline``; ``zonotrace intersect --splines``).
     """
     tol = _number(tolerance, "tolerance")
     if tol <= 0:

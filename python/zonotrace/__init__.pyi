@@ -83,7 +83,7 @@ class Result:
               with_parameter_planes: bool = False) -> None: ...
 
 def intersect(a: PatchLike, b: PatchLike, *, tolerance: float = ..., budget: int = ...,
-              timeout: Optional[float] = None, splines: bool = True) -> Result:
+              timeout: Optional[float] = None, splines: bool = False) -> Result:
     """Every intersection curve of a and b (GIL released; Ctrl-C cancels). ValueError names a bad field."""
     ...
 

@@ -138,7 +138,7 @@ ValidatedRequest validateRequest(const v1::IntersectRequest& request, const Limi
   }
   v.withSurfaces = o.with_surfaces();
   v.withParameterPlanes = o.with_parameter_planes();
-  v.splines = !o.skip_splines();
+  v.splines = o.splines();
   if (o.spline_samples() > 256)
     fail(grpc::StatusCode::INVALID_ARGUMENT, "options.spline_samples",
          "at most 256 points per segment, got " + std::to_string(o.spline_samples()));

@@ -49,7 +49,7 @@ struct ValidatedRequest {
   std::vector<v1::OutputFormat> formats;  ///< de-duplicated, request order
   bool withSurfaces = false;
   bool withParameterPlanes = false;
-  bool splines = true;
+  bool splines = false;
   int splineSamples = 16;
 };
 

@@ -26,6 +26,7 @@ struct Traced {
   Traced() {
     IntersectOptions o;
     o.tolerance = 1e-6;
+    o.splines = true;
     r = intersect(a, b, o);
   }
 };

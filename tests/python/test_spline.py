@@ -9,7 +9,7 @@ from conftest import CASES
 
 def test_spline_arrays_and_evaluation():
     a, b, tol = zonotrace.load_case(os.path.join(CASES, "sphere-band-vs-tilted-plane.json"))
-    r = zonotrace.intersect(a, b, tolerance=tol)
+    r = zonotrace.intersect(a, b, tolerance=tol, splines=True)
     (c,) = r.curves
     s = c.spline
     assert s is not None and c.spline_error == ""
@@ -30,5 +30,5 @@ def test_spline_arrays_and_evaluation():
 
 def test_splines_off():
     a, b, tol = zonotrace.load_case(os.path.join(CASES, "sphere-band-vs-tilted-plane.json"))
-    r = zonotrace.intersect(a, b, tolerance=tol, splines=False)
-    assert r.curves[0].spline is None and "spline" not in r.to_dict()["curves"][0]
+    for r in (zonotrace.intersect(a, b, tolerance=tol), zonotrace.intersect(a, b, tolerance=tol, splines=False)):
+        assert r.curves[0].spline is None and "spline" not in r.to_dict()["curves"][0]

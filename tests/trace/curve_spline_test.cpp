@@ -134,6 +134,7 @@ TEST(CurveSpline, DenseSamplesOfAdversarialPairsLieWithinTolerance) {
     zt::IntersectOptions o;
     o.tolerance = pr.tolerance;
     o.timeLimit = 20;
+    o.splines = true;
     const auto t0 = std::chrono::steady_clock::now();
     const zt::IntersectionResult r = zt::intersect(pr.a, pr.b, o);
     const auto t1 = std::chrono::steady_clock::now();
@@ -164,6 +165,7 @@ TEST(CurveSpline, DenseSamplesOfCaseFilesLieWithinTolerance) {
     if (c.name == "egg-crate-ill-conditioned" || c.name == "high-degree-9x9-vs-7x7") continue;  // slow; bench/README
     zt::IntersectOptions o;
     o.tolerance = c.tolerance;
+    o.splines = true;
     const zt::IntersectionResult r = zt::intersect(c.a, c.b, o);
     const Tally t = checkResult(r, c.a, c.b, c.name);
     std::printf("%-34s curves %zu (splines %zu)  vertices %zu  segments %zu\n", c.name.c_str(), t.curves, t.withSpline,
@@ -181,6 +183,7 @@ struct SphereBand {
     c = zt::caseFromJson(zts::loadJson(zts::casesDir() + "/sphere-band-vs-tilted-plane.json"));
     zt::IntersectOptions o;
     o.tolerance = c.tolerance;
+    o.splines = true;
     r = zt::intersect(c.a, c.b, o);
   }
   const zt::CurveSpline& spline() const { return r.curves.at(0).spline; }
@@ -355,11 +358,11 @@ TEST(CurveSpline, JsonRoundTripAndOldResults) {
   EXPECT_EQ(zt::resultFromJson(zt::toJson(withError)).curves.at(0).splineError, "not built: time limit");
 }
 
-TEST(CurveSpline, OffMeansNoSplineKeys) {
+TEST(CurveSpline, OffByDefaultMeansNoSplineKeys) {
   const SphereBand& sb = sphereBand();
   zt::IntersectOptions o;
+  EXPECT_FALSE(o.splines);
   o.tolerance = sb.c.tolerance;
-  o.splines = false;
   const zt::IntersectionResult r = zt::intersect(sb.c.a, sb.c.b, o);
   ASSERT_EQ(r.curves.size(), 1u);
   EXPECT_TRUE(r.curves[0].spline.empty());

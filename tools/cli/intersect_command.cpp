@@ -26,7 +26,7 @@ struct IntersectArgs {
   std::string output;
   bool withSurfaces = false;
   bool withParameterPlanes = false;
-  bool noSplines = false;
+  bool splines = false;
   int splineSamples = 16;
 };
 
@@ -52,7 +52,7 @@ void runIntersect(const IntersectArgs& args) {
   IntersectOptions opt;
   opt.tolerance = tolerance;
   opt.workBudget = args.budget;
-  opt.splines = !args.noSplines;
+  opt.splines = args.splines;
   const IntersectionResult r = intersect(a, b, opt);
 
   const io::OutputFormat format = !args.format.empty() ? io::formatFromString(args.format)
@@ -116,9 +116,10 @@ void addIntersectCommand(CLI::App& app, int& exitCode) {
                   "parameter planes, search leaves; needs -o). Default: from the -o extension, else json")
       ->check(CLI::IsMember({"json", "gltf", "glb", "vtp", "vtm"}));
   cmd->add_option("-o,--output", args->output, "write the result to this file instead of standard output");
-  cmd->add_flag("--no-splines", args->noSplines,
-                "do not build the curves' certified splines (JSON key \"spline\": a C1 cubic Hermite spline per\n"
-                "curve in 3D and both parameter planes, proven within the tolerance of both surfaces everywhere)");
+  cmd->add_flag("--splines", args->splines,
+                "also give every curve as a certified spline (JSON key \"spline\": a C1 cubic Hermite spline in 3D\n"
+                "and both parameter planes, proven within the tolerance of both surfaces for every parameter;\n"
+                "a few per cent as many segments as vertices; adds 25-240 % to the time at 1e-6)");
   cmd->add_option("--spline-samples", args->splineSamples,
                   "glTF / vtm: points per spline segment drawn (0: glTF draws no spline; default 16)")
       ->check(CLI::Range(0, 256));

@@ -85,7 +85,9 @@ struct IntersectOptions {
   /// whose spline cannot be proven within `spline`'s limits has none and a reason
   /// (IntersectionCurve::splineError); the result's status does not depend on it. The time
   /// limit and the cancellation token also apply (their fields in `spline` are set from them).
-  bool splines = true;
+  /// Off by default: on the public cases at 1e-6 it adds 25–240 % to the time of intersect
+  /// (+31 % at 1e-9: segments grow as tol^-¼, vertices as tol^-½; bench/README.md).
+  bool splines = false;
   trace::SplineOptions spline = {};
 };
 
