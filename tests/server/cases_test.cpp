@@ -150,3 +150,59 @@ TEST(ServerStream, ResultsInCompletionOrder) {
 
 }  // namespace
 }  // namespace zt_test
+
+namespace zt_test {
+namespace {
+
+// options.splines: every curve's certified spline comes back in Curve.spline, number for number
+// as in process (the proto carries the same doubles as the JSON); without it none, and a VTP file
+// asked for with it is still written.
+TEST(ServerSplines, CurveSplineMatchesInProcess) {
+  const auto c = zonotrace::readCaseFile(casePath("steinmetz-cylinders"));
+  auto& server = sharedServer();
+  auto stub = server.stub();
+  v1::IntersectRequest req = requestFromCase(c);
+  req.mutable_options()->set_splines(true);
+  req.mutable_options()->set_spline_samples(4);
+  req.mutable_options()->add_formats(v1::OUTPUT_FORMAT_GLTF);
+  v1::IntersectResponse resp;
+  ASSERT_TRUE(callIntersect(*stub, req, &resp).ok()) << server.log();
+  zonotrace::IntersectOptions o;
+  o.tolerance = c.tolerance;
+  o.splines = true;
+  const zonotrace::IntersectionResult r = zonotrace::intersect(c.a, c.b, o);
+  ASSERT_EQ(resp.result().curves_size(), static_cast<int>(r.curves.size()));
+  std::uint64_t segments = 0;
+  for (int i = 0; i < resp.result().curves_size(); ++i) {
+    const v1::Curve& m = resp.result().curves(i);
+    const zonotrace::CurveSpline& s = r.curves[static_cast<std::size_t>(i)].spline;
+    ASSERT_TRUE(m.has_spline()) << m.spline_error();
+    ASSERT_EQ(m.spline().tau_size(), static_cast<int>(s.tau.size()));
+    for (std::size_t k = 0; k < s.tau.size(); ++k) {
+      const int ki = static_cast<int>(k);
+      EXPECT_EQ(m.spline().tau(ki), s.tau[k]);
+      for (int d = 0; d < 3; ++d) {
+        EXPECT_EQ(m.spline().points(3 * ki + d), s.points[k][static_cast<std::size_t>(d)]);
+        EXPECT_EQ(m.spline().tangents(3 * ki + d), s.tangents[k][static_cast<std::size_t>(d)]);
+      }
+      for (int d = 0; d < 2; ++d) {
+        EXPECT_EQ(m.spline().uv_a_tangents(2 * ki + d), s.uvATangents[k][static_cast<std::size_t>(d)]);
+        EXPECT_EQ(m.spline().st_b(2 * ki + d), s.stB[k][static_cast<std::size_t>(d)]);
+      }
+      EXPECT_EQ(m.spline().vertex(ki), s.vertex[k]);
+    }
+    EXPECT_EQ(m.spline().bound(), s.bound);
+    segments += s.segments();
+  }
+  EXPECT_EQ(resp.result().stats().spline_segments(), segments);
+  ASSERT_EQ(resp.files_size(), 1);
+  EXPECT_NE(resp.files(0).data().find("curve 0 spline"), std::string::npos);
+  // Without the option: no spline.
+  v1::IntersectResponse plain;
+  ASSERT_TRUE(callIntersect(*stub, requestFromCase(c), &plain).ok());
+  for (const v1::Curve& m : plain.result().curves()) EXPECT_FALSE(m.has_spline());
+  EXPECT_EQ(plain.result().stats().spline_segments(), 0u);
+}
+
+}  // namespace
+}  // namespace zt_test
