@@ -286,8 +286,8 @@ double polyMag(const Poly& p, double r) {
 //    (the linear part is convex in δ, the rest bounded termwise).
 // The only overestimate is the remainder, ∝ M·(r|a'|)³: sub-intervals of about (tol/M)^⅓ / |a'|,
 // one or a few per segment where the surfaces' third derivatives are moderate.
-SurfaceOutcome certifySurface(const certify::IntervalNet& net, const ThirdBounds& tb, const SegmentPolys& P, double tol,
-                              int maxSub) {
+SurfaceOutcome certifySurface(const certify::IntervalNet& net, bool rational, const ThirdBounds& tb,
+                              const SegmentPolys& P, double tol, int maxSub) {
   SurfaceOutcome out;
   constexpr double kMinWidth = 0x1p-30;  // a sub-interval this narrow that fails is a failure
   std::vector<std::array<double, 2>> stack{{0.0, 1.0}};
@@ -322,11 +322,17 @@ SurfaceOutcome certifySurface(const certify::IntervalNet& net, const ThirdBounds
       for (std::size_t k = 0; k < 3; ++k) C[k] = {c0[k], c1[k], half * c2[k], sixth * dddC[k]};
       const Poly uu = polyMul(du, du, 3, 3), uv = polyMul(du, dv, 3, 3), vv = polyMul(dv, dv, 3, 3);
       const certify::HomogeneousJet2 j = net.evaluate2InUnit(ac[0], ac[1]);
+      // Q_k = H_k + ∇H_k·Δa + ½∇²H_k[Δa,Δa]: Δa has degrees 1..3, its products 2..6. For a
+      // polynomial patch w ≡ 1 exactly (Q_w = 1, its remainder 0).
       std::array<Poly, 4> Q{};
-      for (std::size_t k = 0; k < 4; ++k)
-        for (std::size_t e = 0; e < 7; ++e)
-          Q[k][e] = (e == 0 ? j.h[k] : I(0.0)) + j.hu[k] * du[e] + j.hv[k] * dv[e] +
-                    half * (j.huu[k] * uu[e] + two * j.huv[k] * uv[e] + j.hvv[k] * vv[e]);
+      const std::size_t comps = rational ? 4 : 3;
+      for (std::size_t k = 0; k < comps; ++k) {
+        Q[k][0] = j.h[k];
+        for (std::size_t e = 1; e <= 3; ++e) Q[k][e] = j.hu[k] * du[e] + j.hv[k] * dv[e];
+        for (std::size_t e = 2; e <= 6; ++e)
+          Q[k][e] += half * (j.huu[k] * uu[e] + two * j.huv[k] * uv[e] + j.hvv[k] * vv[e]);
+      }
+      if (!rational) Q[3][0] = I(1.0);
       // The third-order remainders.
       const I au(polyMag(du, rad)), av(polyMag(dv, rad));
       std::array<double, 4> rho{};
@@ -345,7 +351,7 @@ SurfaceOutcome certifySurface(const certify::IntervalNet& net, const ThirdBounds
         IV<3> g0, plus, minus, tail, cmag;
         const I R(rad);
         for (std::size_t k = 0; k < 3; ++k) {
-          Poly G = polyMul(C[k], Q[3], 3, 6);
+          Poly G = rational ? polyMul(C[k], Q[3], 3, 6) : C[k];
           for (std::size_t e = 0; e < 7; ++e) G[e] -= Q[k][e];
           g0[k] = G[0];
           plus[k] = G[0] + R * G[1];
@@ -405,20 +411,14 @@ SegmentCertificate certifyKnots(const PatchCert& A, const PatchCert& B, const Kn
     return p;
   };
   const certify::IntervalNet netA(A.patch, o), netB(B.patch, o);
-  // First with the third-partial bounds over the whole patch (cheap), for a few sub-intervals;
-  // then, if that does not close, with the bounds over the segment's parameter box (clamped to
-  // [0,1]²: every sub-interval's box lies in both), with what is left of the limit.
-  constexpr int kGlobalPass = 4;
+  // The third-partial bounds over the segment's parameter box (clamped to [0,1]²: every
+  // sub-interval's box lies in both), from the cached grid cells it meets.
   const auto run = [&](const PatchCert& P, const certify::IntervalNet& net, const SegmentPolys& sp) {
-    SurfaceOutcome first = certifySurface(net, P.third.bounds(o, nullptr), sp, tol, std::min(maxSub, kGlobalPass));
-    if (first.proven) return first;
     const IV<2> box = rangeOver<3, 2>(sp.a, 0.0, 1.0);
     const auto lo = [](const I& x) { return std::clamp(x.lo(), 0.0, 1.0); };
     const auto hi = [](const I& x) { return std::clamp(x.hi(), 0.0, 1.0); };
     const std::array<double, 4> b{lo(box[0]), hi(box[0]), lo(box[1]), hi(box[1])};
-    SurfaceOutcome second = certifySurface(net, P.third.bounds(o, &b), sp, tol, maxSub - first.used);
-    second.used += first.used;
-    return second;
+    return certifySurface(net, P.patch.isRational(), P.third.bounds(o, &b), sp, tol, maxSub);
   };
   const SegmentPolys pa = withParams(k0.a, k0.da, k1.a, k1.da), pb = withParams(k0.b, k0.db, k1.b, k1.db);
   const SurfaceOutcome sa = run(A, netA, pa);
