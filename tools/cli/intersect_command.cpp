@@ -119,7 +119,7 @@ void addIntersectCommand(CLI::App& app, int& exitCode) {
   cmd->add_flag("--splines", args->splines,
                 "also give every curve as a certified spline (JSON key \"spline\": a C1 cubic Hermite spline in 3D\n"
                 "and both parameter planes, proven within the tolerance of both surfaces for every parameter;\n"
-                "a few per cent as many segments as vertices; adds 25-240 % to the time at 1e-6)");
+                "a few per cent as many segments as vertices; adds 9-170 % to the time at 1e-6)");
   cmd->add_option("--spline-samples", args->splineSamples,
                   "glTF / vtm: points per spline segment drawn (0: glTF draws no spline; default 16)")
       ->check(CLI::Range(0, 256));
