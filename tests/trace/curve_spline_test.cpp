@@ -9,7 +9,8 @@
 // rejected by the certifier. Limits (sub-intervals per segment, interior-knot depth) are tested
 // at the limit and one past it. JSON round trip and backward compatibility.
 //
-// Environment: ZT_SPLINE_SEEDS (default 3 per family) pairs per family.
+// Environment: ZT_SPLINE_SEEDS (default 4) seeds per transversal family; ZT_SPLINE_CASE_TOL the
+// case files at that tolerance instead of their own.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -160,11 +161,14 @@ TEST(CurveSpline, DenseSamplesOfAdversarialPairsLieWithinTolerance) {
 }
 
 TEST(CurveSpline, DenseSamplesOfCaseFilesLieWithinTolerance) {
+  // ZT_SPLINE_CASE_TOL: every case at that tolerance instead of its own (a longer check).
+  const char* env = std::getenv("ZT_SPLINE_CASE_TOL");
+  const double tolerance = env && *env ? std::atof(env) : 0.0;
   for (const auto& path : zts::caseFiles(zts::casesDir())) {
     const zt::IntersectionCase c = zt::caseFromJson(zts::loadJson(path));
     if (c.name == "egg-crate-ill-conditioned" || c.name == "high-degree-9x9-vs-7x7") continue;  // slow; bench/README
     zt::IntersectOptions o;
-    o.tolerance = c.tolerance;
+    o.tolerance = tolerance > 0 ? tolerance : c.tolerance;
     o.splines = true;
     const zt::IntersectionResult r = zt::intersect(c.a, c.b, o);
     const Tally t = checkResult(r, c.a, c.b, c.name);
