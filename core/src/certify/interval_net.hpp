@@ -48,6 +48,9 @@ class IntervalNet {
   std::array<Interval, 4> value(const Interval& u, const Interval& v) const;
   /// Encloses H and its first and second partials over U × V (any real U, V).
   HomogeneousJet2 evaluate2(const Interval& u, const Interval& v) const;
+  /// The same sums for U, V ⊆ [0,1] (else evaluate2) in the upward-rounding range arithmetic of
+  /// evaluate (every Bernstein value ≥ 0): several times faster; the curve splines' point jets.
+  HomogeneousJet2 evaluate2InUnit(const Interval& u, const Interval& v) const;
   /// The same over the box [u0,u1] × [v0,v1] (u0 < u1, v0 < v1, any reals), tight: the net is
   /// cut to the box by interval de Casteljau steps (at u1, then at u0/u1 of the left part; the
   /// same in v) and each quantity is the hull of its sub-net's (differenced) coefficients
@@ -66,5 +69,12 @@ class IntervalNet {
   // p(p−1), pq, q(q−1); empty where the degree is 1.
   std::vector<std::array<Interval, 4>> duu_, duv_, dvv_;
 };
+
+/// The homogeneous jet over U × V as the intersection of two enclosures: the cut net's hulls
+/// (enclose2: tight on large boxes; its rounding, amplified by 1/width² in the second
+/// differences, dominates on small ones) and the Bernstein sums over the intervals (evaluate2:
+/// overestimating by about Σ|coefficient|·degree·width, tight on small boxes). The Bernstein
+/// sums alone where U or V is a point.
+HomogeneousJet2 jetOver(const IntervalNet& net, const Interval& u, const Interval& v);
 
 }  // namespace zonotrace::certify
