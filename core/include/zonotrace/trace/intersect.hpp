@@ -85,8 +85,9 @@ struct IntersectOptions {
   /// whose spline cannot be proven within `spline`'s limits has none and a reason
   /// (IntersectionCurve::splineError); the result's status does not depend on it. The time
   /// limit and the cancellation token also apply (their fields in `spline` are set from them).
-  /// Off by default: on the public cases with curves at 1e-6 it adds 9–170 % to the time of
-  /// intersect (+28 % at 1e-10: segments grow as tol^-¼, vertices as tol^-½; bench/README.md).
+  /// Off by default: on the public cases with curves at 1e-6 it adds 0–175 % to the time of
+  /// intersect (0b55d7a; up to +183 % on the faster tracer after it), +28 % at 1e-10 (segments
+  /// grow as tol^-¼, vertices as tol^-½; bench/README.md).
   bool splines = false;
   trace::SplineOptions spline = {};
 };
