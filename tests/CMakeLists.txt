@@ -30,11 +30,15 @@ foreach(folder ${ZT_TEST_FOLDERS})
       add_dependencies(zt_test_${folder} zonotrace)   # runs the built command line
     endif()
     # The seeded property test runs 1000 pairs at the engine's default work budget in the release
-    # build; under the sanitizers (about 10x slower) a shorter run of the same generators with a
-    # smaller budget (its incomplete results are only counted).
-    set(_zt_env "ZT_PROPERTY_COUNT=1000;ZT_STITCH_SPLITS=20")
+    # build; under the sanitizers (about 10x slower) 120 pairs of the same generators.
+    # One variable only: gtest_discover_tests (CMake 3.25) flattens a list given to PROPERTIES
+    # into separate arguments, so only the first entry of an ENVIRONMENT list reaches the tests
+    # (the others became stray property names; escaping the semicolons does not survive its
+    # post-build step). The other knobs (ZT_PROPERTY_TANGENT_COUNT, ZT_STITCH_SPLITS, ...) run
+    # at their defaults in both builds.
+    set(_zt_env "ZT_PROPERTY_COUNT=1000")
     if(ZT_SANITIZE)
-      set(_zt_env "ZT_SPLINE_SEEDS=2;ZT_PROPERTY_COUNT=120;ZT_PROPERTY_TANGENT_COUNT=3;ZT_PROPERTY_REGRESSION_COUNT=2;ZT_PROPERTY_BUDGET=200000;ZT_PROPERTY_DEADLINE=10;ZT_STITCH_SPLITS=3")
+      set(_zt_env "ZT_PROPERTY_COUNT=120")
     endif()
     gtest_discover_tests(zt_test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ENVIRONMENT "${_zt_env}")
   endif()
