@@ -18,18 +18,21 @@ using H4 = std::array<double, 4>;
 // All Bernstein basis values B_i^n(t), i = 0..n, by the triangular recurrence
 // B_i^k = (1-t) B_i^{k-1} + t B_{i-1}^{k-1}: only convex combinations of non-negative
 // numbers for t in [0,1], hence stable (each value has relative error <= ~2n u).
+// One level of it, in place: level k-1 (values 0..k-1) becomes level k (values 0..k).
+void bernsteinStep(int k, double t, double s, double* level) {
+  double prev = 0.0;
+  for (int i = 0; i < k; ++i) {
+    const double cur = level[i];
+    level[i] = s * cur + prev;
+    prev = t * cur;
+  }
+  level[k] = prev;
+}
+
 void bernsteinBasis(int n, double t, double* out) {
   out[0] = 1.0;
   const double s = 1.0 - t;
-  for (int k = 1; k <= n; ++k) {
-    double prev = 0.0;
-    for (int i = 0; i < k; ++i) {
-      const double cur = out[i];
-      out[i] = s * cur + prev;
-      prev = t * cur;
-    }
-    out[k] = prev;
-  }
+  for (int k = 1; k <= n; ++k) bernsteinStep(k, t, s, out);
 }
 
 // Basis values and derivatives up to `order` (0..2): d[r][i] = d^r/dt^r B_i^n(t).
@@ -38,15 +41,7 @@ void bernsteinBasis(int n, double t, double* out) {
 void bernsteinWithDerivatives(int n, double t, int order, double (*d)[kMaxDegree + 1]) {
   double level[kMaxDegree + 1];
   const double s = 1.0 - t;
-  auto step = [&](int k) {  // level k-1 -> level k, in place
-    double prev = 0.0;
-    for (int i = 0; i < k; ++i) {
-      const double cur = level[i];
-      level[i] = s * cur + prev;
-      prev = t * cur;
-    }
-    level[k] = prev;
-  };
+  const auto step = [&](int k) { bernsteinStep(k, t, s, level); };
   level[0] = 1.0;
   const int first = std::max(0, n - order);  // the lowest level a derivative needs
   for (int k = 1; k <= first; ++k) step(k);
