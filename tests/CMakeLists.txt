@@ -36,9 +36,11 @@ foreach(folder ${ZT_TEST_FOLDERS})
     # (the others became stray property names; escaping the semicolons does not survive its
     # post-build step). The other knobs (ZT_PROPERTY_TANGENT_COUNT, ZT_STITCH_SPLITS, ...) run
     # at their defaults in both builds.
+    # Tests that need another default in the sanitizer build read ZT_TEST_SANITIZED instead.
     set(_zt_env "ZT_PROPERTY_COUNT=1000")
     if(ZT_SANITIZE)
       set(_zt_env "ZT_PROPERTY_COUNT=120")
+      target_compile_definitions(zt_test_${folder} PRIVATE ZT_TEST_SANITIZED=1)
     endif()
     gtest_discover_tests(zt_test_${folder} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 ENVIRONMENT "${_zt_env}")
   endif()

@@ -315,6 +315,22 @@ TangentialBand prepareOriented(BandState& m, const NetPtr& netX, const NetPtr& n
   m.gammaMag = gamma.mag();
   m.aMag = aRange.mag();
   m.base = q;
+  // Where M is definite (an isolated touching point: the relative curvature is nonzero along
+  // the curve's direction too), the quadratic form also bounds b: with α, γ of one sign and
+  // |β| ≤ β̄, |α a² + 2βab + γb²| ≥ α̲a² − 2β̄|a||b| + γ̲b² ≥ (γ̲ − β̄²/α̲) b² (the minimum over
+  // |a|), so |b| ≤ √(ρ / (γ̲ − β̄²/α̲)) and the band is a disc of radius ~√(ρ/λ) around x*.
+  if (!(gamma.lo() <= 0 && gamma.hi() >= 0) && (gamma.lo() > 0) == (alpha.lo() > 0)) {
+    const I den = I(gamma.mig()) - sqr(I(m.betaMag)) / I(m.alphaLo);
+    if (den.lo() > 0) {
+      const double bMax = sqrt(I(m.rho) / I(den.lo())).hi();
+      bRange = intersect(bRange, I(-bMax, bMax));
+      if (bRange.isEmpty()) {
+        band.valid = true;
+        band.empty = true;
+        return band;
+      }
+    }
+  }
   double aMax = m.across(bRange.mag());
   if (!std::isfinite(aMax)) return fail("band unbounded");
   // The band's part inside the box bounds b: Δx = a p1 + b p2 ∈ the x box − x*, and Δy =

@@ -890,13 +890,23 @@ class Tracer {
     return L.parentBand == kNoTube || !std::isfinite(L.parentBand) || L.band * kBandShrink <= L.parentBand;
   }
 
-  // A point of the tangential curves near the pair: the nearest chord point (in parameters) to
-  // the pair's centre, moved onto the tangency by Newton where that converges. Any point would
-  // keep the band sound; one on the curve keeps it thin.
+  // A point of the tangential curves or a touching point near the pair: the nearest chord point
+  // or isolated point (in parameters) to the pair's centre, moved onto the tangency by Newton
+  // where that converges. Any point would keep the band sound; one on the curve keeps it thin.
+  // Around an isolated touching point the band is a disc (tangential_band.hpp: M definite), so
+  // the same certificate closes the zone there with pairs ~tol^(2/3) wide instead of ~tol.
   bool tangentialBase(const BoxPair& p, Param4& out) const {
     const Param4 c = centre(p);
     double best = std::numeric_limits<double>::infinity();
     Param4 nearest{};
+    for (const Param4& q : isolated) {
+      double d2 = 0;
+      for (std::size_t j = 0; j < 4; ++j) d2 += (q[j] - c[j]) * (q[j] - c[j]);
+      if (d2 < best) {
+        best = d2;
+        nearest = q;
+      }
+    }
     for (const auto& cur : curves) {
       if (!cur.tangential || cur.q.empty()) continue;
       const std::size_t n = cur.q.size();

@@ -21,6 +21,9 @@
 // In the eigenframe P = (p1, p2) of mid(M) (Δx = a p1 + b p2; p1 across the curve, |λ| large;
 // p2 along it, λ ≈ 0) with α, β, γ the entries of PᵀMP:
 //       |α| a² ≤ ρ + 2|β||a||b| + |γ| b²   ⇒   |a| ≤ A(|b|) = (β̄|b| + √(β̄²b² + α̲(γ̄b² + ρ)))/α̲.
+// Where M is definite (α̲ and γ̲ of one sign, γ̲ > β̄²/α̲: an isolated touching point, the surfaces
+// curving apart in every direction), the same form bounds b too: |b| ≤ √(ρ / (γ̲ − β̄²/α̲)), and
+// the band is a disc around x* whose radius falls as ℓ^1.5.
 // So every intersection point of the pair has A's parameters in the thin region
 // {x* + a p1 + b p2 : b ∈ [b], |a| ≤ A(|b|)}, and its 3D point lies in the pieces returned by
 // `piece` (mean-value form of S_A over a box holding that region). Every step is interval
