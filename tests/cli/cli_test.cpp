@@ -186,7 +186,21 @@ TEST(Cli, BadOptionsExitOne) {
   }
   EXPECT_EQ(run("intersect " + c + " --budget 18446744073709551615 --tolerance 1e-3").exitCode, 0);
   EXPECT_EQ(run("batch x.step --budget -5").exitCode, 1);
+  EXPECT_EQ(run("batch x.step --pair-time-limit nan").exitCode, 1);
   EXPECT_EQ(run("prune " + c + " --budget -5").exitCode, 1);
+}
+
+// --time-limit: a negative, non-numeric or NaN limit is refused (exit 1); a limit far below the
+// case's time ends the result incomplete with the reason "time limit" (and still exit 0).
+TEST(Cli, IntersectTimeLimit) {
+  const std::string c = std::string("'") + ZT_CASES_DIR + "/egg-crate-ill-conditioned.json'";
+  for (const char* t : {"-1", "abc", "nan", ""}) EXPECT_EQ(run("intersect " + c + " --time-limit '" + t + "'").exitCode, 1) << t;
+  const CliRun r = run("intersect " + c + " --time-limit 1e-6");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("status"), "incomplete");
+  EXPECT_NE(j.at("status_reason").get<std::string>().find("time limit"), std::string::npos) << j.at("status_reason");
+  EXPECT_FALSE(j.at("unresolved").empty());
 }
 
 // A directory given as the input: the message names it.

@@ -23,7 +23,7 @@
 //   ZT_REVOLVED_SEED   base seed (default 1)
 //   ZT_REVOLVED_COUNT  number of pairs (default 40; 8 in the sanitizer build)
 //   ZT_REVOLVED_ONLY   one seed, run alone and verbosely
-//   ZT_REVOLVED_DEADLINE  time limit per pair in seconds (default 60; 300 under the sanitizers)
+//   ZT_REVOLVED_DEADLINE  time limit per pair in seconds (default 10; 60 under the sanitizers)
 //   ZT_REVOLVED_CASES_OUT  directory: write failing and incomplete pairs there as case files
 // Long mode (new seeds): ZT_REVOLVED_SEED=$RANDOM ZT_REVOLVED_COUNT=2000
 //   build/tests/zt_test_trace --gtest_filter='RevolvedProperty*'   (scripts/revolved-sweep)
@@ -56,10 +56,10 @@ namespace {
 
 #ifdef ZT_TEST_SANITIZED
 constexpr int kDefaultCount = 8;
-constexpr double kDefaultDeadline = 300;
+constexpr double kDefaultDeadline = 60;
 #else
 constexpr int kDefaultCount = 40;
-constexpr double kDefaultDeadline = 60;
+constexpr double kDefaultDeadline = 10;
 #endif
 
 std::string env(const char* name, const std::string& dflt = "") {

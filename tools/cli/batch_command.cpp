@@ -94,7 +94,7 @@ void addBatchCommand(CLI::App& app, int& exitCode) {
   b->add_option("--pair-time-limit", args->pairTimeLimit,
                 "seconds per face pair (all its patch pairs) before it ends incomplete with reason "
                 "'time limit' (0: none; default 10)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(secondsOption());
   b->add_flag("--allow-partial", args->allowPartial,
               "exit 0 even when some faces could not be converted (they are skipped, warned about and "
               "listed in the summary either way)");

@@ -1,6 +1,7 @@
 #pragma once
 // Each subcommand of `zonotrace` registers itself on the app; its callback sets `exitCode`.
 #include <charconv>
+#include <cmath>
 #include <cstdint>
 #include <string>
 
@@ -21,6 +22,20 @@ inline CLI::Validator countOption() {
         return "";
       },
       "INT in 1..2^64-1");
+}
+
+/// Validator of a duration in seconds: a finite decimal number >= 0 (0: no limit), the whole text.
+inline CLI::Validator secondsOption() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        double v = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(v) || v < 0)
+          return "must be a finite number of seconds >= 0, got '" + text + "'";
+        return "";
+      },
+      "SECONDS >= 0");
 }
 
 void addPruneCommand(CLI::App& app, int& exitCode);

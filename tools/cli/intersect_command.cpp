@@ -22,6 +22,7 @@ struct IntersectArgs {
   std::vector<std::string> inputs;
   std::optional<double> tolerance;
   std::uint64_t budget = IntersectOptions{}.workBudget;
+  double timeLimit = 0;
   std::string format;  // empty: from the -o extension, else json
   std::string output;
   bool withSurfaces = false;
@@ -52,6 +53,7 @@ void runIntersect(const IntersectArgs& args) {
   IntersectOptions opt;
   opt.tolerance = tolerance;
   opt.workBudget = args.budget;
+  opt.timeLimit = args.timeLimit;
   opt.splines = args.splines;
   const IntersectionResult r = intersect(a, b, opt);
 
@@ -110,6 +112,11 @@ void addIntersectCommand(CLI::App& app, int& exitCode) {
                   "and chord midpoints deviate from the true curve by at most it. Precedence: this option,\n"
                   "else the case file's \"tolerance\", else 1e-6");
   cmd->add_option("--budget", args->budget, "maximum number of box pairs the certified search may test (default 4000000)")->check(countOption());
+  cmd->add_option("--time-limit", args->timeLimit,
+                  "wall-clock seconds for the request (0, the default: no limit); on expiry the result is\n"
+                  "'incomplete' (\"time limit\") with the undecided boxes in 'unresolved'. The work budget\n"
+                  "bounds the work deterministically; this bounds the time on a loaded machine")
+      ->check(secondsOption());
   cmd->add_option("--format", args->format,
                   "json (the result format), gltf or glb (glTF 2.0 line strips; positions float32 about a\n"
                   "node translation), vtp (VTK PolyData for ParaView) or vtm (VTK multiblock: curves, surfaces,\n"

@@ -185,6 +185,7 @@ void SpatialCover::setPolylines(std::vector<std::vector<Vec3>> polylines, std::v
   lines_ = std::move(polylines);
   closed_ = std::move(closed);
   lineBoxes_.clear();
+  chunkBoxes_.clear();
   for (const auto& l : lines_) {
     AxisBox b{{1e300, 1e300, 1e300}, {-1e300, -1e300, -1e300}};
     for (const Vec3& p : l)
@@ -193,7 +194,48 @@ void SpatialCover::setPolylines(std::vector<std::vector<Vec3>> polylines, std::v
         b.hi[c] = std::max(b.hi[c], p[c]);
       }
     lineBoxes_.push_back(b);
+    const std::size_t n = l.size();
+    const std::size_t segs = closed_[lineBoxes_.size() - 1] ? n : (n > 0 ? n - 1 : 0);
+    std::vector<AxisBox> chunks;
+    for (std::size_t k0 = 0; k0 < std::max<std::size_t>(segs, n == 1 ? 1 : 0); k0 += kChunkSegments) {
+      AxisBox cb{l[k0], l[k0]};
+      const std::size_t k1 = std::min(segs, k0 + kChunkSegments);
+      for (std::size_t k = k0; k <= k1 && n > 0; ++k)
+        for (std::size_t c = 0; c < 3; ++c) {
+          cb.lo[c] = std::min(cb.lo[c], l[k % n][c]);
+          cb.hi[c] = std::max(cb.hi[c], l[k % n][c]);
+        }
+      chunks.push_back(cb);
+    }
+    chunkBoxes_.push_back(std::move(chunks));
   }
+}
+
+template <class F>
+bool SpatialCover::anySegmentNear(const AxisBox& box, double margin, F&& f) const {
+  const auto near = [&](const AxisBox& b) {
+    for (std::size_t c = 0; c < 3; ++c)
+      if (box.lo[c] > b.hi[c] + margin || box.hi[c] < b.lo[c] - margin) return false;
+    return true;
+  };
+  for (std::size_t li = 0; li < lines_.size(); ++li) {
+    if (!near(lineBoxes_[li])) continue;
+    const auto& l = lines_[li];
+    const std::size_t n = l.size();
+    if (n == 1) {
+      if (f(l[0], l[0])) return true;
+      continue;
+    }
+    const std::size_t segs = closed_[li] ? n : (n > 0 ? n - 1 : 0);
+    const auto& chunks = chunkBoxes_[li];
+    for (std::size_t j = 0; j < chunks.size(); ++j) {
+      if (!near(chunks[j])) continue;
+      const std::size_t k1 = std::min(segs, (j + 1) * kChunkSegments);
+      for (std::size_t k = j * kChunkSegments; k < k1; ++k)
+        if (f(l[k], l[(k + 1) % n])) return true;
+    }
+  }
+  return false;
 }
 
 namespace {
@@ -340,26 +382,15 @@ bool SpatialCover::covers(const Enclosure& ea, const Enclosure& eb, double tol) 
     if (!near(AxisBox{p, p})) continue;
     if (cornersNear({1, 0, 0}, {0, 1, 0}, {0, 0, 1}, p, p)) return true;
   }
-  for (std::size_t li = 0; li < lines_.size(); ++li) {
-    if (!near(lineBoxes_[li])) continue;
-    const auto& l = lines_[li];
-    const std::size_t n = l.size();
-    const std::size_t segs = closed_[li] ? n : (n > 0 ? n - 1 : 0);
-    for (std::size_t k = 0; k < std::max<std::size_t>(segs, n == 1 ? 1 : 0); ++k) {
-      const Vec3& a = l[k];
-      const Vec3& b = l[(k + 1) % n];
-      bool far = false;
-      for (std::size_t c = 0; c < 3 && !far; ++c)
-        far = box.lo[c] > std::max(a[c], b[c]) + tol || box.hi[c] < std::min(a[c], b[c]) - tol;
-      if (far) continue;
-      Vec3 e1, e2, e3;
-      const Vec3 d = b - a;
-      if (norm(d) > 0) frame(d, e1, e2, e3);
-      else e1 = {1, 0, 0}, e2 = {0, 1, 0}, e3 = {0, 0, 1};
-      if (cornersNear(e1, e2, e3, a, b)) return true;
-    }
-  }
-  return false;
+  return anySegmentNear(box, tol, [&](const Vec3& a, const Vec3& b) {
+    for (std::size_t c = 0; c < 3; ++c)
+      if (box.lo[c] > std::max(a[c], b[c]) + tol || box.hi[c] < std::min(a[c], b[c]) - tol) return false;
+    Vec3 e1, e2, e3;
+    const Vec3 d = b - a;
+    if (norm(d) > 0) frame(d, e1, e2, e3);
+    else e1 = {1, 0, 0}, e2 = {0, 1, 0}, e3 = {0, 0, 1};
+    return cornersNear(e1, e2, e3, a, b);
+  });
 }
 
 double SpatialCover::tubeHalfWidth(const Enclosure& ea, const Enclosure& eb, const std::vector<bool>& only,
@@ -420,30 +451,37 @@ bool SpatialCover::coversPiece(const Vec3& c, const Vec3& g1, const Vec3& g2, co
   };
   for (const Vec3& p : points_)
     if (within(p, p)) return true;
-  for (std::size_t li = 0; li < lines_.size(); ++li) {
-    const AxisBox& lb = lineBoxes_[li];
-    bool near = true;
-    for (std::size_t i = 0; i < 3 && near; ++i) near = box.lo[i] <= lb.hi[i] + tol && box.hi[i] >= lb.lo[i] - tol;
-    if (!near) continue;
-    const auto& l = lines_[li];
-    const std::size_t n = l.size();
-    if (n == 1 && within(l[0], l[0])) return true;
-    const std::size_t segs = closed_[li] ? n : (n > 0 ? n - 1 : 0);
-    for (std::size_t k = 0; k < segs; ++k)
-      if (within(l[k], l[(k + 1) % n])) return true;
-  }
-  return false;
+  // Every corner within `limit` of the segment puts the segment within `limit` of the piece's box.
+  return anySegmentNear(box, limit, [&](const Vec3& a, const Vec3& b) {
+    for (std::size_t i = 0; i < 3; ++i)
+      if (box.lo[i] > std::max(a[i], b[i]) + limit || box.hi[i] < std::min(a[i], b[i]) - limit) return false;
+    return within(a, b);
+  });
 }
 
 double SpatialCover::distance(const Vec3& p) const {
   double d = 1e300;
   for (const Vec3& x : points_) d = std::min(d, norm(p - x));
+  // A run whose box is farther than the best distance so far cannot hold a nearer segment.
+  const auto boxDistance = [&](const AxisBox& b) {
+    double s = 0;
+    for (std::size_t c = 0; c < 3; ++c) {
+      const double e = std::max({b.lo[c] - p[c], p[c] - b.hi[c], 0.0});
+      s += e * e;
+    }
+    return std::sqrt(s);
+  };
   for (std::size_t li = 0; li < lines_.size(); ++li) {
     const auto& l = lines_[li];
     const std::size_t n = l.size();
     if (n == 1) d = std::min(d, norm(p - l[0]));
     const std::size_t segs = closed_[li] ? n : (n > 0 ? n - 1 : 0);
-    for (std::size_t k = 0; k < segs; ++k) d = std::min(d, segmentDistance(p, l[k], l[(k + 1) % n]));
+    const auto& chunks = chunkBoxes_[li];
+    for (std::size_t j = 0; j < chunks.size() && segs > 0; ++j) {
+      if (boxDistance(chunks[j]) >= d) continue;
+      const std::size_t k1 = std::min(segs, (j + 1) * kChunkSegments);
+      for (std::size_t k = j * kChunkSegments; k < k1; ++k) d = std::min(d, segmentDistance(p, l[k], l[(k + 1) % n]));
+    }
   }
   return d;
 }

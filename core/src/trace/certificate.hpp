@@ -97,7 +97,15 @@ class SpatialCover {
   std::vector<std::vector<Vec3>> lines_;
   std::vector<bool> closed_;
   std::vector<AxisBox> lineBoxes_;
+  /// Per line, the box of each run of kChunkSegments consecutive segments (their end points):
+  /// the queries skip a run whose box is farther than their margin.
+  static constexpr std::size_t kChunkSegments = 16;
+  std::vector<std::vector<AxisBox>> chunkBoxes_;
   std::vector<Vec3> points_;
+  /// Calls f(a, b) for the segments a→b (a one-point line: a = b) of every run whose box comes
+  /// within `margin` of `box`, until f returns true; returns whether one did.
+  template <class F>
+  bool anySegmentNear(const AxisBox& box, double margin, F&& f) const;
 };
 
 }  // namespace zonotrace::trace

@@ -349,7 +349,7 @@ class Tracer {
       Param4 qs;
       if (locateSingularPoint(A, B, c.q[0], opt.tolerance, qs) &&
           classifyTangency(A, B, qs).kind == TangencyKind::Isolated) {
-        addIsolated(singulars.snap(qs, TangencyKind::Isolated).q);
+        addIsolated(singulars.snap(qs, TangencyKind::Isolated).q, true);
         return;
       }
     }
@@ -365,7 +365,10 @@ class Tracer {
     coverDirty = true;
   }
 
-  void addIsolated(const Param4& q) {
+  // `touching`: an isolated touching point (the surfaces tangent there, curving apart in every
+  // direction), whose zone the band proves as a disc or reports (explain()).
+  void addIsolated(const Param4& q, bool touchingPoint = false) {
+    if (touchingPoint) touching.push_back(q);
     for (const auto& p : isolated)
       if (maxAbsDiff(p, q) <= 1e-9) return;
     isolated.push_back(q);
@@ -785,7 +788,41 @@ class Tracer {
         return;
       }
     }
+    // Around an isolated touching point the band is a disc of radius ~√(ρ/λ): it closes once ρ
+    // (falling as the pair's size³) is small enough, unless the rounding of the surfaces' values
+    // (ρ's floor, ~ε·size) keeps the disc wider than the tolerance: a rounding-sized change of
+    // the input could then make the point a loop of about that radius, and no double-precision
+    // proof can tell. A disc proven at this level and its parent's that stopped narrowing, and is
+    // already tighter than the leaf's first-order enclosure, is reported as a touching zone: the
+    // first-order enclosures cannot separate the surfaces inside that disc either (they are
+    // rounding-close there). Where no disc or only a loose one can be proven — a point on a
+    // collapsed edge, where the parametrisation is singular — the spatial cover decides, as for
+    // any singular leaf.
+    const bool discStalled = std::isfinite(L.band) && L.parentBand != kNoTube && std::isfinite(L.parentBand) &&
+                             !(L.band * kBandShrink <= L.parentBand) && L.band <= possibleBox(L.pair).diameter();
+    if (discStalled && nearTouchingPoint(L.pair)) {
+      report(i, "touching zone: surfaces touch at a point; not certified at this tolerance");
+      incomplete("touching point not certified (zone reported)");
+      return;
+    }
     refine(i, "singular leaf not covered by the output");
+  }
+
+  bool nearTouchingPoint(const BoxPair& p) {
+    if (touching.empty()) return false;
+    const AxisBox x = possibleBox(p);
+    for (std::size_t c = 0; c < 3; ++c)
+      if (x.lo[c] > x.hi[c]) return false;
+    for (const Param4& q : touching) {
+      const Vec3 t = pointOf(q);
+      double d2 = 0;
+      for (std::size_t c = 0; c < 3; ++c) {
+        const double e = std::max({x.lo[c] - t[c], t[c] - x.hi[c], 0.0});
+        d2 += e * e;
+      }
+      if (std::sqrt(d2) <= opt.tolerance) return true;
+    }
+    return false;
   }
 
   // The second-order band (certify/tangential_band.hpp) around the nearest tangential curve: true
@@ -899,7 +936,7 @@ class Tracer {
     const Param4 c = centre(p);
     double best = std::numeric_limits<double>::infinity();
     Param4 nearest{};
-    for (const Param4& q : isolated) {
+    for (const Param4& q : touching) {
       double d2 = 0;
       for (std::size_t j = 0; j < 4; ++j) d2 += (q[j] - c[j]) * (q[j] - c[j]);
       if (d2 < best) {
@@ -1010,7 +1047,7 @@ class Tracer {
         if (liesOnCurves(A, B, curves, qs, 2 * opt.tolerance, 1e-2)) return;
         addCurve(traceBranch(ctx, qs, info.curveDirection, MarchMode::Tangential));
         return;
-      case TangencyKind::Isolated: addIsolated(singulars.snap(qs, TangencyKind::Isolated).q); return;
+      case TangencyKind::Isolated: addIsolated(singulars.snap(qs, TangencyKind::Isolated).q, true); return;
       case TangencyKind::Branch: singulars.snap(qs, TangencyKind::Branch); addIsolated(qs); return;
     }
   }
@@ -1092,6 +1129,7 @@ class Tracer {
   std::deque<std::size_t> queue;
   std::vector<TracedCurve> curves;
   std::vector<Param4> isolated;
+  std::vector<Param4> touching;  // the isolated points that are touching points (subset, by parameters)
   std::vector<BoxPair> overlapLeaves;
   SpatialCover cover;
   SpatialCover tangentialCover;  // the tangential curves alone
