@@ -28,6 +28,10 @@
 //    the curve bends) whose pieces lie within `tolerance` of the output's chords, or proves the
 //    pair empty; pairs are refined while the band (or the enclosure of that curvature) narrows
 //    fast enough to close, otherwise reported as a "tangential zone";
+//  * touching disc, for pairs beside an isolated touching point (the surfaces curving apart in
+//    every direction): the same second-order enclosure is then a disc around the point; one
+//    that stalls wider than the tolerance (the rounding floor of the surfaces' values, reached
+//    on large models at small tolerances) is reported as a "touching zone";
 // a pair explained by none is refined; below the minimum size it is reported.
 //
 // Assumptions the guarantee rests on (each is a statement about inputs or a lemma not proven by
