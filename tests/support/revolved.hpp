@@ -216,6 +216,10 @@ struct RevolvedPair {
   BezierPatch a, b;
   double tolerance = 1e-6;
   double scale = 1;   ///< L, model units
+  /// The pieces touch exactly (at a point, or along a circle or a ruling): one rounding of the
+  /// nets can turn the contact into two crossing curves a rounding apart, so how many curves the
+  /// output has there is not decided by the truth.
+  bool touching = false;
   std::string description;
 };
 
@@ -516,6 +520,7 @@ inline RevolvedPair generateRevolved(std::uint64_t seed) {
     // Coaxial: both pieces about A's axis (B shifted along it, or touching A along a circle).
     const Rigid frame = A.frame;
     if (mode < 0.2) {
+      out.touching = true;
       d += " " + coaxialTangent(rng, L, A, B);
       A.frame = B.frame = frame;
     } else {
@@ -554,6 +559,7 @@ inline RevolvedPair generateRevolved(std::uint64_t seed) {
                       (B.kind == RevolvedKind::Rectangle || B.kind == RevolvedKind::Disc);
   const double touch = planar ? 1.0 : rng.u01();
   const double gamma = touch < 0.15 ? 0.0 : (touch < 0.3 ? rng.uni(0, 0.05) : rng.uni(0, kPi));
+  out.touching = touch < 0.15;
   const Vec3 axis = unit(cross(np, perpendicular(np)));
   const Vec3 target = rotationAbout(unit(cross(np, axis)), gamma).dir(np);
   Rigid rot = compose(rotationAbout(target, rng.uni(-kPi, kPi)), rotationOnto(nqLocal, target));

@@ -15,7 +15,9 @@
 //       its chords at their midpoints: DESIGN.md);
 //   (d) no component twice: no stretch longer than 20 tol of one curve within 2 tol of another,
 //       and no isolated point within 2 tol of a curve (a curve through a pole or an apex comes
-//       out once).
+//       out once). Not on pairs drawn touching exactly: there one rounding of the nets can make
+//       the contact two curves a rounding apart (a plane on a cone cuts it in two rulings), and
+//       the contract lets components closer than 10 tol come out joined or apart.
 // The fraction answered incomplete is reported; it is not asserted (near-tangent draws can be
 // undecidable within the budget, and then incomplete is the right answer).
 //
@@ -162,12 +164,12 @@ std::string checkComplete(const zts::RevolvedPair& pr, const zt::IntersectionRes
   for (const auto& p : r.isolatedPoints) {
     const std::string e = onSurfaces(p.point, p.uvA, p.stB, "isolated point");
     if (!e.empty()) return e;
-    for (std::size_t c = 0; c < r.curves.size(); ++c)
+    for (std::size_t c = 0; c < r.curves.size() && !pr.touching; ++c)
       if (pointCurve(p.point, r.curves[c]) <= 2 * tol)
         return "isolated point within 2 tol of curve " + std::to_string(c) + " (a component twice)";
   }
   // (d) no curve twice: the length of curve i's chords with both ends within 2 tol of curve j.
-  for (std::size_t i = 0; i < r.curves.size(); ++i)
+  for (std::size_t i = 0; i < r.curves.size() && !pr.touching; ++i)
     for (std::size_t j = 0; j < r.curves.size(); ++j) {
       if (i == j) continue;
       const auto& P = r.curves[i].points;
