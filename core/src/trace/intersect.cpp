@@ -368,7 +368,8 @@ class Tracer {
   // `touching`: an isolated touching point (the surfaces tangent there, curving apart in every
   // direction), whose zone the band proves as a disc or reports (explain()).
   void addIsolated(const Param4& q, bool touchingPoint = false) {
-    if (touchingPoint) touching.push_back(q);
+    const auto same = [&](const Param4& p) { return maxAbsDiff(p, q) <= 1e-9; };
+    if (touchingPoint && std::none_of(touching.begin(), touching.end(), same)) touching.push_back(q);
     for (const auto& p : isolated)
       if (maxAbsDiff(p, q) <= 1e-9) return;
     isolated.push_back(q);
@@ -808,6 +809,7 @@ class Tracer {
     refine(i, "singular leaf not covered by the output");
   }
 
+  // True if the pair's possible-intersection box (3D) comes within the tolerance of a touching point.
   bool nearTouchingPoint(const BoxPair& p) {
     if (touching.empty()) return false;
     const AxisBox x = possibleBox(p);
