@@ -515,6 +515,24 @@ inline RevolvedPair generateRevolved(std::uint64_t seed) {
   }
   std::string d = "revolved seed " + std::to_string(seed) + ": L " + fmt("%.4g", L) + " tol " +
                   fmt("%.0e", out.tolerance) + (axisAligned ? " axis-aligned" : " rotated");
+  // The nets with their variants, A and B swapped at random: the pair.
+  const auto finish = [&](RevolvedPiece& pa, RevolvedPiece& pb) {
+    d += "; A " + pa.describe();
+    Net na = applyVariants(rng, pa.net(), d);
+    d += "; B " + pb.describe();
+    Net nb = applyVariants(rng, pb.net(), d);
+    if (rng.coin()) {
+      std::swap(pa, pb);
+      std::swap(na, nb);
+      d += "; swapped";
+    }
+    out.pieceA = pa;
+    out.pieceB = pb;
+    out.a = BezierPatch(na.p, na.q, na.P, na.W, "a");
+    out.b = BezierPatch(nb.p, nb.q, nb.P, nb.W, "b");
+    out.description = d;
+    return out;
+  };
   const double mode = rng.u01();
   if (mode < 0.35) {
     // Coaxial: both pieces about A's axis (B shifted along it, or touching A along a circle).
@@ -531,21 +549,7 @@ inline RevolvedPair generateRevolved(std::uint64_t seed) {
       B.frame.t = add(frame.t, frame.dir({0, 0, shift}));
       d += " coaxial, B shifted " + fmt("%.4g", shift);
     }
-    d += "; A " + A.describe();
-    Net na = applyVariants(rng, A.net(), d);
-    d += "; B " + B.describe();
-    Net nb = applyVariants(rng, B.net(), d);
-    if (rng.coin()) {
-      std::swap(A, B);
-      std::swap(na, nb);
-      d += "; swapped";
-    }
-    out.pieceA = A;
-    out.pieceB = B;
-    out.a = BezierPatch(na.p, na.q, na.P, na.W, "a");
-    out.b = BezierPatch(nb.p, nb.q, nb.P, nb.W, "b");
-    out.description = d;
-    return out;
+    return finish(A, B);
   }
   // B: its point q (local) with local normal nq goes to A's point p, normal at angle γ to A's.
   const double ap = rng.uni(0.15, 0.85), bp = rng.uni(0.15, 0.85);
@@ -577,21 +581,8 @@ inline RevolvedPair generateRevolved(std::uint64_t seed) {
   }
   B.frame = rot;
 
-  d += " γ " + fmt("%.3g", gamma) + " offset " + fmt("%.4g", offset) + "; A " + A.describe();
-  Net na = applyVariants(rng, A.net(), d);
-  d += "; B " + B.describe();
-  Net nb = applyVariants(rng, B.net(), d);
-  if (rng.coin()) {
-    std::swap(A, B);
-    std::swap(na, nb);
-    d += "; swapped";
-  }
-  out.pieceA = A;
-  out.pieceB = B;
-  out.a = BezierPatch(na.p, na.q, na.P, na.W, "a");
-  out.b = BezierPatch(nb.p, nb.q, nb.P, nb.W, "b");
-  out.description = d;
-  return out;
+  d += " γ " + fmt("%.3g", gamma) + " offset " + fmt("%.4g", offset);
+  return finish(A, B);
 }
 
 /// Points of the true intersection: roots of B's signed distance along the n×n grid lines of A's
