@@ -288,6 +288,19 @@ inline RevolvedPiece randomPiece(adv_detail::Rng& rng, RevolvedKind kind, double
   return p;
 }
 
+/// Rodrigues' rotation about unit axis k with sine s and cosine c: I + s K + (1 − c) K², t = 0.
+inline adv_detail::Rigid rodrigues(const Vec3& k, double s, double c) {
+  adv_detail::Rigid m;
+  const double K[3][3] = {{0, -k[2], k[1]}, {k[2], 0, -k[0]}, {-k[1], k[0], 0}};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      double kk = 0;
+      for (int l = 0; l < 3; ++l) kk += K[i][l] * K[l][j];
+      m.R[i][j] = (i == j ? 1.0 : 0.0) + s * K[i][j] + (1 - c) * kk;
+    }
+  return m;
+}
+
 /// Rotation taking unit a onto unit b (Rodrigues), as a Rigid with t = 0.
 inline adv_detail::Rigid rotationOnto(const Vec3& a, const Vec3& b) {
   using namespace adv_detail;
@@ -302,29 +315,12 @@ inline adv_detail::Rigid rotationOnto(const Vec3& a, const Vec3& b) {
       for (int j = 0; j < 3; ++j) m.R[i][j] = 2 * k[i] * k[j] - (i == j ? 1.0 : 0.0);
     return m;
   }
-  const Vec3 k = mul(v, 1 / s);
-  const double K[3][3] = {{0, -k[2], k[1]}, {k[2], 0, -k[0]}, {-k[1], k[0], 0}};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      double kk = 0;
-      for (int l = 0; l < 3; ++l) kk += K[i][l] * K[l][j];
-      m.R[i][j] = (i == j ? 1.0 : 0.0) + s * K[i][j] + (1 - c) * kk;
-    }
-  return m;
+  return rodrigues(mul(v, 1 / s), s, c);
 }
 
 /// Rotation by `angle` about unit axis k.
 inline adv_detail::Rigid rotationAbout(const Vec3& k, double angle) {
-  adv_detail::Rigid m;
-  const double c = std::cos(angle), s = std::sin(angle);
-  const double K[3][3] = {{0, -k[2], k[1]}, {k[2], 0, -k[0]}, {-k[1], k[0], 0}};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      double kk = 0;
-      for (int l = 0; l < 3; ++l) kk += K[i][l] * K[l][j];
-      m.R[i][j] = (i == j ? 1.0 : 0.0) + s * K[i][j] + (1 - c) * kk;
-    }
-  return m;
+  return rodrigues(k, std::sin(angle), std::cos(angle));
 }
 
 inline adv_detail::Rigid compose(const adv_detail::Rigid& a, const adv_detail::Rigid& b) {  // a ∘ b
